@@ -1,0 +1,272 @@
+//! The cascade for one axis: reference smoothing, velocity, sliding-mode outer loop,
+//! disturbance-observer inner loop, τ = a_N q̈_des + τ̂_dis, and the propeller-law inverse.
+
+use crate::actuator::{Actuator, ActuatorConfig, ActuatorState};
+use crate::error::{ConfigError, in_range, positive};
+use crate::observer::{DisturbanceObserver, ObserverConfig, ObserverState};
+use crate::pid::{Pid, PidConfig};
+use crate::propeller::{Propeller, PropellerMap};
+use crate::reference::{ReferenceConfig, ReferenceFilter, ReferenceState};
+use crate::scalar::Scalar;
+use crate::sliding::{SlidingConfig, SlidingSurface};
+use crate::velocity::{DifferenceState, FilteredDifference, VelocitySource};
+
+/// Settings of one axis, in physical units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxisConfig {
+    /// a_N, nominal inertia, kg·m² (a_ψ for both axes: the azimuth's a_φ(0)).
+    pub a_n: f64,
+    /// The nominal propeller law the torque demand is inverted through.
+    pub propeller: Propeller,
+    /// Command limit, MU.
+    pub u_max: f64,
+    /// Reference smoothing and the range references are clamped to.
+    pub reference: ReferenceConfig,
+    /// The control law.
+    pub law: LawConfig,
+}
+
+/// Which law an axis runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LawConfig {
+    /// Disturbance-observer-based sliding-mode control (the paper's method).
+    DobSmc(DobSmcConfig),
+    /// Classical PID in machine units.
+    Pid(PidConfig),
+}
+
+/// DOB-SMC settings of one axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DobSmcConfig {
+    /// Outer loop.
+    pub sliding: SlidingConfig,
+    /// Inner loop.
+    pub observer: ObserverConfig,
+    /// Velocity for σ.
+    pub velocity: VelocitySource,
+    /// `None`: the paper's design (the observer is fed the commanded acceleration). `Some`: the
+    /// observer is fed the acceleration a motor model predicts, and the lag is compensated.
+    pub actuator: Option<ActuatorConfig>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Law<S> {
+    DobSmc {
+        smc: SlidingSurface<S>,
+        dob: DisturbanceObserver<S>,
+        use_observer_velocity: bool,
+        actuator: Option<Actuator<S>>,
+    },
+    Pid(Pid<S>),
+}
+
+/// One axis's controller, coefficients precomputed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Axis<S> {
+    reference: ReferenceFilter<S>,
+    prop: PropellerMap<S>,
+    diff: FilteredDifference<S>,
+    u_max: S,
+    half: S,
+    law: Law<S>,
+}
+
+/// One axis's state. Every law uses the same layout (unused parts stay zero).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct AxisState<S> {
+    /// Reference filter.
+    pub reference: ReferenceState<S>,
+    /// Disturbance observer.
+    pub observer: ObserverState<S>,
+    /// Filtered-difference differentiator (of q for DOB-SMC, of the error for PID).
+    pub difference: DifferenceState<S>,
+    /// Motor model and lag compensator.
+    pub actuator: ActuatorState<S>,
+    /// PID integrator, MU.
+    pub integrator: S,
+    /// Last command sent, MU.
+    pub u: S,
+}
+
+/// What one axis computed at one sample, for logging and analysis.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct AxisOutput<S> {
+    /// Command, MU, inside ±u_max.
+    pub u: S,
+    /// The command was limited.
+    pub saturated: bool,
+    /// Smoothed reference q_ref, rad.
+    pub q_ref: S,
+    /// q̇_ref, rad/s.
+    pub qd_ref: S,
+    /// q̈_ref, rad/s².
+    pub qdd_ref: S,
+    /// Sliding variable σ, rad/s (PID: the error rate).
+    pub sigma: S,
+    /// Disturbance estimate τ̂_dis/a_N, rad/s² (PID: 0).
+    pub disturbance: S,
+    /// Velocity used by the law, rad/s.
+    pub velocity: S,
+    /// Acceleration demanded, q̈_des + τ̂_dis/a_N, rad/s² (PID: 0).
+    pub acc_demand: S,
+    /// Acceleration fed to the observer (what the actuator delivers), rad/s².
+    pub acc_applied: S,
+}
+
+impl AxisConfig {
+    /// Checks every setting for sample time `dt`.
+    pub fn validate(&self, dt: f64) -> Result<(), ConfigError> {
+        positive(self.a_n, "a_n")?;
+        positive(self.propeller.a, "propeller_a")?;
+        in_range(self.propeller.b, 0.0, 1.0, "propeller_b")?;
+        in_range(self.u_max, 1e-6, 1.0, "u_max")?;
+        self.reference.validate(dt)?;
+        match &self.law {
+            LawConfig::DobSmc(c) => {
+                c.sliding.validate()?;
+                c.observer.validate(dt)?;
+                if let VelocitySource::FilteredDifference { time_constant } = c.velocity {
+                    in_range(time_constant, 0.0, 1.0, "velocity_time_constant")?;
+                }
+                if let Some(a) = &c.actuator {
+                    a.validate(dt)?;
+                }
+                // The outer loop's poles (k₁, and k for the linear law) must be resolved too.
+                if c.sliding.k1 * dt > 0.5 {
+                    return Err(ConfigError::SampleTimeTooLong("k1"));
+                }
+                Ok(())
+            }
+            LawConfig::Pid(c) => c.validate(dt),
+        }
+    }
+}
+
+impl<S: Scalar> Axis<S> {
+    /// Builds the axis for sample time `dt` (s), validating the configuration.
+    pub fn new(cfg: &AxisConfig, dt: f64) -> Result<Self, ConfigError> {
+        cfg.validate(dt)?;
+        let (law, diff_tc) = match &cfg.law {
+            LawConfig::DobSmc(c) => {
+                let tc = match c.velocity {
+                    VelocitySource::FilteredDifference { time_constant } => time_constant,
+                    VelocitySource::Observer => 0.0,
+                };
+                let actuator = match &c.actuator {
+                    Some(a) => Some(Actuator::new(a, dt)?),
+                    None => None,
+                };
+                let law = Law::DobSmc {
+                    smc: SlidingSurface::new(&c.sliding)?,
+                    dob: DisturbanceObserver::new(&c.observer, dt)?,
+                    use_observer_velocity: c.velocity == VelocitySource::Observer,
+                    actuator,
+                };
+                (law, tc)
+            }
+            LawConfig::Pid(c) => (Law::Pid(Pid::new(c, dt)?), c.derivative_time_constant),
+        };
+        Ok(Self {
+            reference: ReferenceFilter::new(&cfg.reference, dt)?,
+            prop: cfg.propeller.in_acceleration_units(cfg.a_n),
+            diff: FilteredDifference::new(diff_tc, dt)?,
+            u_max: S::from_f64(cfg.u_max),
+            half: S::from_f64(0.5),
+            law,
+        })
+    }
+
+    /// Bumpless start: at rest at the measured position `q`, with `u` (MU) the command the
+    /// motor is running at now (0 with the motors off, the trim when hovering). The reference
+    /// filter starts at `q`; the observer's estimate starts consistent with rest under `u`.
+    pub fn init(&self, q: S, u: S) -> AxisState<S> {
+        let u = u.clamp_to(-self.u_max, self.u_max);
+        let mut s = AxisState {
+            reference: self.reference.rest_state(q),
+            difference: self.diff.rest_state(q),
+            u,
+            ..AxisState::default()
+        };
+        match &self.law {
+            Law::DobSmc { dob, actuator, .. } => {
+                // At rest q̈ = a − d = 0, so the disturbance reads d = a.
+                let a = self.prop.acceleration(u);
+                let mut o = dob.rest_state(q);
+                o.z1 = o.z1 - a;
+                s.observer = o;
+                if let Some(act) = actuator {
+                    s.actuator = act.rest_state(u);
+                }
+            }
+            Law::Pid(_) => {
+                s.difference = self.diff.rest_state(S::ZERO);
+                s.integrator = u;
+            }
+        }
+        s
+    }
+
+    /// One control sample: measured position `q` (rad, finite) and raw reference `r` (rad).
+    #[inline]
+    pub fn step(&self, s: &mut AxisState<S>, q: S, r: S) -> AxisOutput<S> {
+        self.reference.advance(&mut s.reference, r);
+        let rf = s.reference;
+        let mut out = AxisOutput { q_ref: rf.q, qd_ref: rf.qd, qdd_ref: rf.qdd, ..AxisOutput::default() };
+        let u_raw = match &self.law {
+            Law::DobSmc { smc, dob, use_observer_velocity, actuator } => {
+                let est = dob.estimate(&s.observer, q);
+                let v_diff = self.diff.step(&mut s.difference, q);
+                let v = if *use_observer_velocity { est.velocity } else { v_diff };
+                let (sigma, qdd_des) = smc.desired_acceleration(q - rf.q, v - rf.qd, rf.qdd);
+                let acc = qdd_des + est.disturbance;
+                let w_des = self.prop.speed_for(acc);
+                let (u_raw, u_sat) = match actuator {
+                    Some(act) => {
+                        let u_raw = act.command(&mut s.actuator, w_des);
+                        let u_sat = u_raw.clamp_to(-self.u_max, self.u_max);
+                        let w = act.predict(&mut s.actuator, u_sat, self.half);
+                        out.acc_applied = self.prop.acceleration(w);
+                        (u_raw, u_sat)
+                    }
+                    None => {
+                        let u_sat = w_des.clamp_to(-self.u_max, self.u_max);
+                        out.acc_applied = self.prop.acceleration(u_sat);
+                        (w_des, u_sat)
+                    }
+                };
+                dob.advance(&mut s.observer, q, out.acc_applied);
+                out.sigma = sigma;
+                out.disturbance = est.disturbance;
+                out.velocity = v;
+                out.acc_demand = acc;
+                out.u = u_sat;
+                u_raw
+            }
+            Law::Pid(pid) => {
+                let e = rf.q - q;
+                let e_dot = self.diff.step(&mut s.difference, e);
+                let u_raw = pid.command(e, e_dot, s.integrator);
+                let u_sat = u_raw.clamp_to(-self.u_max, self.u_max);
+                pid.integrate(&mut s.integrator, e, u_raw, u_sat);
+                out.sigma = e_dot;
+                out.velocity = -e_dot + rf.qd;
+                out.acc_applied = self.prop.acceleration(u_sat);
+                out.u = u_sat;
+                u_raw
+            }
+        };
+        out.saturated = out.u != u_raw;
+        s.u = out.u;
+        out
+    }
+
+    /// The reference range, rad.
+    pub fn reference_filter(&self) -> &ReferenceFilter<S> {
+        &self.reference
+    }
+
+    /// Command limit, MU.
+    pub fn u_max(&self) -> S {
+        self.u_max
+    }
+}

@@ -1,0 +1,126 @@
+//! Named controller configurations: the paper's, its α = 1 baseline, a classical PID, and the
+//! actuator-aware DOB-SMC of this project.
+
+use crate::actuator::ActuatorConfig;
+use crate::axis::{AxisConfig, DobSmcConfig, LawConfig};
+use crate::controller::{ControllerConfig, FaultPolicy};
+use crate::observer::ObserverConfig;
+use crate::params::Params;
+use crate::pid::PidConfig;
+use crate::reference::ReferenceConfig;
+use crate::sliding::SlidingConfig;
+use crate::velocity::VelocitySource;
+
+/// A named controller configuration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Preset {
+    /// The paper's DOB-SMC with the gains of §III exactly (sign law, α = ½).
+    Paper,
+    /// The same with α = 1: the exponential law of reference [13], the paper's "DOB" baseline.
+    Dob,
+    /// A classical PID per axis (filtered derivative, back-calculation anti-windup).
+    Pid,
+    /// DOB-SMC aware of the motors' double lag: the observer is fed the acceleration a motor
+    /// model predicts, the lag is compensated, and gains and observer bandwidth are retuned.
+    ActuatorAware,
+}
+
+impl Preset {
+    /// Every preset, in the order tables list them.
+    pub const ALL: [Preset; 4] = [Preset::Paper, Preset::Dob, Preset::Pid, Preset::ActuatorAware];
+
+    /// The preset's name as scenarios, the CLI and Python spell it.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Preset::Paper => "paper",
+            Preset::Dob => "dob",
+            Preset::Pid => "pid",
+            Preset::ActuatorAware => "actuator-aware",
+        }
+    }
+
+    /// The preset named `name` (see [`Preset::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
+/// Reference smoothing bandwidths used by every preset, rad/s (elevation, azimuth).
+pub const REFERENCE_BANDWIDTH: [f64; 2] = [2.0, 2.0];
+/// Velocity filter time constant of the filtered difference, s.
+pub const VELOCITY_TIME_CONSTANT: f64 = 0.005;
+
+impl ControllerConfig {
+    /// The configuration of `preset` for a plant whose nominal parameters are `nominal`.
+    ///
+    /// ```
+    /// use ce150_core::{ControllerConfig, LawConfig, Params, Preset};
+    /// let cfg = ControllerConfig::preset(Preset::Paper, &Params::default());
+    /// let LawConfig::DobSmc(e) = cfg.elevation.law else { unreachable!() };
+    /// assert_eq!((e.sliding.k, e.sliding.k1, e.observer.l1, e.observer.l2), (4.0, 1.8, 0.6, 1.7));
+    /// ```
+    pub fn preset(preset: Preset, nominal: &Params) -> Self {
+        let p = nominal;
+        let axis = |propeller, min, max, bw, law| AxisConfig {
+            a_n: p.a_psi,
+            propeller,
+            u_max: p.u_max,
+            reference: ReferenceConfig { bandwidth: bw, min, max },
+            law,
+        };
+        let diff = VelocitySource::FilteredDifference { time_constant: VELOCITY_TIME_CONSTANT };
+        let smc = |sliding, observer, actuator| {
+            LawConfig::DobSmc(DobSmcConfig { sliding, observer, velocity: diff, actuator })
+        };
+        let (le, la) = match preset {
+            Preset::Paper | Preset::Dob => {
+                let alpha = if preset == Preset::Paper { 0.5 } else { 1.0 };
+                (
+                    smc(
+                        SlidingConfig { alpha, ..SlidingConfig::PAPER_ELEVATION },
+                        ObserverConfig { l1: 0.6, l2: 1.7 },
+                        None,
+                    ),
+                    smc(
+                        SlidingConfig { alpha, ..SlidingConfig::PAPER_AZIMUTH },
+                        ObserverConfig { l1: 1.2, l2: 1.7 },
+                        None,
+                    ),
+                )
+            }
+            Preset::Pid => (
+                LawConfig::Pid(PidConfig {
+                    kp: 1.2,
+                    ki: 0.6,
+                    kd: 0.6,
+                    derivative_time_constant: 0.02,
+                    tracking_time_constant: 0.5,
+                }),
+                LawConfig::Pid(PidConfig {
+                    kp: 0.8,
+                    ki: 0.2,
+                    kd: 0.6,
+                    derivative_time_constant: 0.02,
+                    tracking_time_constant: 0.5,
+                }),
+            ),
+            Preset::ActuatorAware => (
+                smc(
+                    SlidingConfig { k: 4.0, k1: 1.8, alpha: 0.75, boundary_layer: 0.05 },
+                    ObserverConfig { l1: 25.0, l2: 10.0 },
+                    Some(ActuatorConfig { time_constant: p.t1, compensator_time_constant: 0.05 }),
+                ),
+                smc(
+                    SlidingConfig { k: 1.0, k1: 4.0, alpha: 0.75, boundary_layer: 0.05 },
+                    ObserverConfig { l1: 25.0, l2: 10.0 },
+                    Some(ActuatorConfig { time_constant: p.t2, compensator_time_constant: 0.05 }),
+                ),
+            ),
+        };
+        Self {
+            elevation: axis(p.main_propeller(), p.psi_min, p.psi_max, REFERENCE_BANDWIDTH[0], le),
+            azimuth: axis(p.tail_propeller(), p.phi_min, p.phi_max, REFERENCE_BANDWIDTH[1], la),
+            fault: FaultPolicy::default(),
+        }
+    }
+}

@@ -1,0 +1,85 @@
+//! The propeller law τ = a ω|ω| + b ω (model.md §2: the paper's quadratic made odd) and its
+//! static inverse, the map from a torque demand to a motor command.
+
+use crate::scalar::Scalar;
+
+/// Propeller torque law τ(ω) = a ω|ω| + b ω; `a` in N·m/MU², `b` in N·m/MU.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Propeller {
+    /// Quadratic coefficient, N·m/MU² (> 0).
+    pub a: f64,
+    /// Linear coefficient, N·m/MU (≥ 0).
+    pub b: f64,
+}
+
+impl Propeller {
+    /// Torque at speed `w` (MU), N·m.
+    pub fn torque(&self, w: f64) -> f64 {
+        self.a * w * w.abs() + self.b * w
+    }
+
+    /// The speed (MU) whose torque is `tau` (N·m): the exact inverse of [`Propeller::torque`].
+    pub fn speed_for(&self, tau: f64) -> f64 {
+        let m = (libm::sqrt(self.b * self.b + 4.0 * self.a * tau.abs()) - self.b) / (2.0 * self.a);
+        if tau < 0.0 { -m } else { m }
+    }
+
+    /// Precomputed coefficients of the law and its inverse in scalar `S`, scaled so that they
+    /// act on torques expressed as accelerations of inertia `a_n` (τ / a_N, rad/s²).
+    pub fn in_acceleration_units<S: Scalar>(&self, a_n: f64) -> PropellerMap<S> {
+        // τ/a_N = (a/a_N) ω|ω| + (b/a_N) ω; inverse ω = (√(b² + 4 a τ) − b) / 2a with
+        // τ = a_N·acc.
+        PropellerMap {
+            qa: S::from_f64(self.a / a_n),
+            qb: S::from_f64(self.b / a_n),
+            b: S::from_f64(self.b),
+            b2: S::from_f64(self.b * self.b),
+            four_a_an: S::from_f64(4.0 * self.a * a_n),
+            inv_two_a: S::from_f64(0.5 / self.a),
+        }
+    }
+}
+
+/// The propeller law and its inverse between speed (MU) and acceleration (rad/s²) for one axis,
+/// with no run-time division.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PropellerMap<S> {
+    qa: S,
+    qb: S,
+    b: S,
+    b2: S,
+    four_a_an: S,
+    inv_two_a: S,
+}
+
+impl<S: Scalar> PropellerMap<S> {
+    /// Acceleration produced at speed `w`: (a ω|ω| + b ω)/a_N, rad/s².
+    #[inline]
+    pub fn acceleration(&self, w: S) -> S {
+        (self.qa * w.abs() + self.qb) * w
+    }
+
+    /// Speed (MU) that produces acceleration `acc` (rad/s²), the exact inverse.
+    #[inline]
+    pub fn speed_for(&self, acc: S) -> S {
+        let m = ((self.b2 + self.four_a_an * acc.abs()).sqrt() - self.b) * self.inv_two_a;
+        if acc < S::ZERO { -m } else { m }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inverse_is_exact_both_signs() {
+        let p = Propeller { a: 0.105, b: 0.00936 };
+        for w in [-1.0, -0.4, -1e-3, 0.0, 1e-3, 0.2, 0.561, 1.0] {
+            assert!((p.speed_for(p.torque(w)) - w).abs() < 1e-12);
+            let m = p.in_acceleration_units::<f64>(4.37e-3);
+            let acc = m.acceleration(w);
+            assert!((acc - p.torque(w) / 4.37e-3).abs() < 1e-9);
+            assert!((m.speed_for(acc) - w).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,115 @@
+//! The project scalar: what the controller's step path needs from a number type.
+//!
+//! The step functions of the observer, the sliding-mode law, the reference filter and the
+//! cascade are generic over [`Scalar`]. Coefficients are computed once in `f64` at construction
+//! and converted with [`Scalar::from_f64`]; the step path then only adds, multiplies, compares
+//! and takes one square root (the propeller-law inverse). It never divides by a run-time value
+//! and needs no transcendental function except [`Scalar::powf`] for a fractional sliding-mode
+//! exponent, so a fixed-point type can implement the trait.
+
+use core::ops::{Add, Mul, Neg, Sub};
+
+/// A number type the controller can step in: `f32`, `f64`, or a fixed-point type.
+pub trait Scalar:
+    Copy
+    + PartialOrd
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Neg<Output = Self>
+    + core::fmt::Debug
+    + Default
+{
+    /// Additive identity.
+    const ZERO: Self;
+    /// Multiplicative identity.
+    const ONE: Self;
+    /// Conversion from a precomputed `f64` coefficient (rounding, saturating where the type is
+    /// bounded). Used off the step path, and for the measurements entering it.
+    fn from_f64(x: f64) -> Self;
+    /// Conversion to `f64`, for logging and comparison; not used on the step path.
+    fn to_f64(self) -> f64;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// Square root of a non-negative value (0 for negative input).
+    fn sqrt(self) -> Self;
+    /// `self^e` for `self >= 0`, `0 < e < 1` (only the finite-time sliding law uses it).
+    fn powf(self, e: Self) -> Self;
+    /// `false` for NaN and infinities; always `true` for fixed point.
+    fn is_finite(self) -> bool;
+
+    /// Sign with `signum(0) = 0` (unlike `f64::signum`), as the sliding-mode law needs.
+    #[inline]
+    fn signum0(self) -> Self {
+        if self > Self::ZERO {
+            Self::ONE
+        } else if self < Self::ZERO {
+            -Self::ONE
+        } else {
+            Self::ZERO
+        }
+    }
+
+    /// `self` limited to `[lo, hi]` (`lo <= hi`); NaN maps to `lo`.
+    #[inline]
+    fn clamp_to(self, lo: Self, hi: Self) -> Self {
+        if self > hi {
+            hi
+        } else if self >= lo {
+            self
+        } else {
+            lo
+        }
+    }
+}
+
+macro_rules! impl_float_scalar {
+    ($t:ty, $sqrt:path, $pow:path) => {
+        impl Scalar for $t {
+            const ZERO: Self = 0.0;
+            const ONE: Self = 1.0;
+            #[inline]
+            fn from_f64(x: f64) -> Self {
+                x as $t
+            }
+            #[inline]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            #[inline]
+            fn abs(self) -> Self {
+                if self < 0.0 { -self } else { self }
+            }
+            #[inline]
+            fn sqrt(self) -> Self {
+                if self > 0.0 { $sqrt(self) } else { 0.0 }
+            }
+            #[inline]
+            fn powf(self, e: Self) -> Self {
+                if self > 0.0 { $pow(self, e) } else { 0.0 }
+            }
+            #[inline]
+            fn is_finite(self) -> bool {
+                <$t>::is_finite(self)
+            }
+        }
+    };
+}
+
+impl_float_scalar!(f32, libm::sqrtf, libm::powf);
+impl_float_scalar!(f64, libm::sqrt, libm::pow);
+
+#[cfg(test)]
+mod tests {
+    use super::Scalar;
+
+    #[test]
+    fn signum0_is_zero_at_zero_and_clamp_rejects_nan() {
+        assert_eq!(0.0f64.signum0(), 0.0);
+        assert_eq!((-2.0f32).signum0(), -1.0);
+        assert_eq!(f64::NAN.clamp_to(-1.0, 1.0), -1.0);
+        assert_eq!(3.0f64.clamp_to(-1.0, 1.0), 1.0);
+        assert_eq!(Scalar::sqrt(-4.0f64), 0.0);
+        assert_eq!(Scalar::powf(0.0f64, 0.5), 0.0);
+    }
+}

@@ -1,0 +1,132 @@
+//! The sliding surface σ = ė + k₁e (16) and the reaching law of eqs (22)–(27).
+
+use crate::error::{ConfigError, in_range, non_negative, positive};
+use crate::scalar::Scalar;
+
+/// Sliding-mode gains in physical units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlidingConfig {
+    /// k, convergence gain, rad/s² (per unit of |σ|^(2α−1)). Paper: 4 (ψ), 1 (φ).
+    pub k: f64,
+    /// k₁, surface slope, 1/s. Paper: 1.8 (ψ), 4 (φ).
+    pub k1: f64,
+    /// α ∈ [½, 1]: ½ is the paper's sign law, 1 the exponential law of ref. [13], between a
+    /// finite-time law |σ|^(2α−1) sign σ.
+    pub alpha: f64,
+    /// Boundary-layer width on σ, rad/s; 0 (default) means the pure law. Inside the layer the
+    /// switching term is linear in σ (sign → σ/width, |σ|^β sign σ → width^β σ/width).
+    pub boundary_layer: f64,
+}
+
+/// The reaching term's shape, resolved once from α and the boundary layer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Law<S> {
+    /// k sign σ (α = ½, no layer).
+    Sign,
+    /// k σ (α = 1).
+    Linear,
+    /// k sat(σ/w): `inv_w` = 1/w (α = ½ with a layer).
+    SaturatedSign { inv_w: S },
+    /// k |σ|^β sign σ, β = 2α − 1, linear with slope w^(β−1) inside |σ| < w.
+    Power { beta: S, w: S, slope: S },
+}
+
+/// Sliding surface and reaching law for one axis.
+///
+/// ```
+/// use ce150_core::{SlidingConfig, SlidingSurface};
+/// let smc = SlidingSurface::<f64>::new(&SlidingConfig { k: 4.0, k1: 1.8, alpha: 0.5, boundary_layer: 0.0 }).unwrap();
+/// let (sigma, acc) = smc.desired_acceleration(0.1, 0.0, 0.0);
+/// assert!((sigma - 0.18).abs() < 1e-12);
+/// assert!((acc - (-4.0)).abs() < 1e-12);
+/// assert!(SlidingSurface::<f64>::new(&SlidingConfig { alpha: 1.5, ..SlidingConfig::PAPER_ELEVATION }).is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlidingSurface<S> {
+    k: S,
+    k1: S,
+    law: Law<S>,
+}
+
+impl SlidingConfig {
+    /// The paper's elevation gains (§III): k = 4, k₁ = 1.8, sign law.
+    pub const PAPER_ELEVATION: Self = Self { k: 4.0, k1: 1.8, alpha: 0.5, boundary_layer: 0.0 };
+    /// The paper's azimuth gains (§III): k = 1, k₁ = 4, sign law.
+    pub const PAPER_AZIMUTH: Self = Self { k: 1.0, k1: 4.0, alpha: 0.5, boundary_layer: 0.0 };
+
+    /// Checks k, k₁ > 0, α ∈ [½, 1], boundary layer ≥ 0 (and > 0 for ½ < α < 1 is not
+    /// required).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        positive(self.k, "k")?;
+        positive(self.k1, "k1")?;
+        in_range(self.alpha, 0.5, 1.0, "alpha")?;
+        non_negative(self.boundary_layer, "boundary_layer")?;
+        Ok(())
+    }
+}
+
+impl<S: Scalar> SlidingSurface<S> {
+    /// Builds the law, validating the gains.
+    pub fn new(cfg: &SlidingConfig) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        let beta = 2.0 * cfg.alpha - 1.0;
+        let w = cfg.boundary_layer;
+        let law = if beta >= 1.0 - 1e-12 {
+            Law::Linear
+        } else if beta <= 1e-12 {
+            if w > 0.0 { Law::SaturatedSign { inv_w: S::from_f64(1.0 / w) } } else { Law::Sign }
+        } else {
+            let slope = if w > 0.0 { libm::pow(w, beta - 1.0) } else { 0.0 };
+            Law::Power { beta: S::from_f64(beta), w: S::from_f64(w), slope: S::from_f64(slope) }
+        };
+        Ok(Self { k: S::from_f64(cfg.k), k1: S::from_f64(cfg.k1), law })
+    }
+
+    /// σ = ė + k₁e.
+    #[inline]
+    pub fn sigma(&self, e: S, e_dot: S) -> S {
+        e_dot + self.k1 * e
+    }
+
+    /// (σ, q̈_des) with q̈_des = q̈_ref − k₁ė − k|σ|^(2α−1) sign σ (eqs 25, 27); `e` = q − q_ref.
+    #[inline]
+    pub fn desired_acceleration(&self, e: S, e_dot: S, qdd_ref: S) -> (S, S) {
+        let sigma = self.sigma(e, e_dot);
+        let switching = match self.law {
+            Law::Sign => sigma.signum0(),
+            Law::Linear => sigma,
+            Law::SaturatedSign { inv_w } => (sigma * inv_w).clamp_to(-S::ONE, S::ONE),
+            Law::Power { beta, w, slope } => {
+                let m = sigma.abs();
+                if m < w { sigma * slope } else { m.powf(beta) * sigma.signum0() }
+            }
+        };
+        (sigma, qdd_ref - self.k1 * e_dot - self.k * switching)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn laws_match_their_formulas() {
+        let base = SlidingConfig { k: 2.0, k1: 1.0, alpha: 0.5, boundary_layer: 0.0 };
+        let sign = SlidingSurface::<f64>::new(&base).unwrap();
+        assert_eq!(sign.desired_acceleration(0.0, 0.0, 0.3).1, 0.3);
+        assert_eq!(sign.desired_acceleration(-0.5, 0.0, 0.0).1, 2.0);
+        let lin = SlidingSurface::<f64>::new(&SlidingConfig { alpha: 1.0, ..base }).unwrap();
+        // σ = 0.2 + 0.5 = 0.7; q̈ = −1·0.2 − 2·0.7
+        assert!((lin.desired_acceleration(0.5, 0.2, 0.0).1 - (-1.6)).abs() < 1e-12);
+        let ft = SlidingSurface::<f64>::new(&SlidingConfig { alpha: 0.75, ..base }).unwrap();
+        // σ = 0.25, |σ|^0.5 = 0.5
+        assert!((ft.desired_acceleration(0.25, 0.0, 0.0).1 - (-1.0)).abs() < 1e-12);
+        let bl = SlidingSurface::<f64>::new(&SlidingConfig { boundary_layer: 0.5, ..base }).unwrap();
+        assert!((bl.desired_acceleration(0.25, 0.0, 0.0).1 - (-1.0)).abs() < 1e-12);
+        // Power law with a layer is continuous at its edge.
+        let pl = SlidingSurface::<f64>::new(&SlidingConfig { alpha: 0.75, boundary_layer: 0.04, ..base }).unwrap();
+        let inside = pl.desired_acceleration(0.04 - 1e-9, 0.0, 0.0).1;
+        let outside = pl.desired_acceleration(0.04 + 1e-9, 0.0, 0.0).1;
+        assert!((inside - outside).abs() < 1e-6);
+    }
+}
