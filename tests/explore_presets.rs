@@ -57,3 +57,43 @@ fn lag_cause() {
         }
     }
 }
+
+#[test]
+#[ignore]
+fn tune_pid() {
+    use ce150_core::*;
+    let nominal = Params::default();
+    let mut best = vec![];
+    for axis in 0..2 {
+        for kp in [0.05, 0.1, 0.2, 0.4, 0.8] {
+            for ratio in [1.0, 2.0, 3.0, 5.0, 8.0] {
+                for ki_ratio in [0.1, 0.3, 1.0] {
+                    let mut cfg = ControllerConfig::preset(Preset::Pid, &nominal);
+                    let pid = PidConfig { kp, kd: kp * ratio, ki: kp * ki_ratio, derivative_time_constant: 0.02, tracking_time_constant: 0.5 };
+                    if axis == 0 { cfg.elevation.law = LawConfig::Pid(pid); } else { cfg.azimuth.law = LawConfig::Pid(pid); }
+                    let tr = run(&cfg, nominal, |_| [0.0, 0.0]);
+                    let w = worst(&step_metrics(&tr, axis));
+                    let iae: f64 = (0..tr.t.len()).map(|i| (tr.q[axis][i]-tr.r[axis][i]).abs()).sum::<f64>() * 1e-3;
+                    best.push((axis, iae, kp, ratio, ki_ratio, w));
+                }
+            }
+        }
+    }
+    best.sort_by(|a, b| (a.0, a.1).partial_cmp(&(b.0, b.1)).unwrap());
+    for b in best.iter().filter(|b| b.0 == 0).take(5).chain(best.iter().filter(|b| b.0 == 1).take(5)) {
+        println!("axis {} iae {:.3} kp {} kd/kp {} ki/kp {} os {:.1}% ts {:.2} sse {:.4}°", b.0, b.1, b.2, b.3, b.4, b.5.overshoot*100.0, b.5.settling, b.5.sse_mean/DEG);
+    }
+}
+
+#[test]
+#[ignore]
+fn per_step() {
+    for p in Preset::ALL {
+        let tr = run_preset(p);
+        for axis in 0..2 {
+            for (k, m) in step_metrics(&tr, axis).iter().enumerate() {
+                println!("{:15} ax{axis} step{k}: os {:6.1}% ts {:5.2}s sse {:.4}° max {:.4}°", p.name(), m.overshoot*100.0, m.settling, m.sse_mean/DEG, m.sse_max/DEG);
+            }
+        }
+    }
+}

@@ -190,10 +190,7 @@ impl<S: Scalar> Axis<S> {
         match &self.law {
             Law::DobSmc { dob, actuator, .. } => {
                 // At rest q̈ = a − d = 0, so the disturbance reads d = a.
-                let a = self.prop.acceleration(u);
-                let mut o = dob.rest_state(q);
-                o.z1 = o.z1 - a;
-                s.observer = o;
+                s.observer = dob.state_at(q, self.prop.acceleration(u));
                 if let Some(act) = actuator {
                     s.actuator = act.rest_state(u);
                 }

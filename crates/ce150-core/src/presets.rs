@@ -88,18 +88,21 @@ impl ControllerConfig {
                     ),
                 )
             }
+            // Gains from a linear analysis of the elevation about ψ ∈ [−45°, 45°] with the
+            // motors' double lag: no fixed PID stabilises the whole range (the gravity stiffness
+            // changes sign at the horizontal); these are stable on [−45°, +15°] only.
             Preset::Pid => (
                 LawConfig::Pid(PidConfig {
-                    kp: 1.2,
-                    ki: 0.6,
-                    kd: 0.6,
-                    derivative_time_constant: 0.02,
+                    kp: 0.1,
+                    ki: 0.01,
+                    kd: 0.1,
+                    derivative_time_constant: 0.01,
                     tracking_time_constant: 0.5,
                 }),
                 LawConfig::Pid(PidConfig {
-                    kp: 0.8,
-                    ki: 0.2,
-                    kd: 0.6,
+                    kp: 0.66,
+                    ki: 0.3,
+                    kd: 0.35,
                     derivative_time_constant: 0.02,
                     tracking_time_constant: 0.5,
                 }),
