@@ -34,14 +34,21 @@ fn measured_response(cfg: &ObserverConfig, w: f64, dt: f64) -> (f64, f64) {
 
 #[test]
 fn sinusoidal_response_matches_l1_over_s2_l2s_l1() {
-    for cfg in [ObserverConfig { l1: 0.6, l2: 1.7 }, ObserverConfig { l1: 1.2, l2: 1.7 }, ObserverConfig { l1: 25.0, l2: 10.0 }] {
+    for cfg in [
+        ObserverConfig { l1: 0.6, l2: 1.7 },
+        ObserverConfig { l1: 1.2, l2: 1.7 },
+        ObserverConfig { l1: 25.0, l2: 10.0 },
+    ] {
         for w in [0.1, 0.3, 1.0, 2.0, 5.0] {
             let (g, ph) = measured_response(&cfg, w, 1e-3);
             // H(jω) = l₁ / (l₁ − ω² + j l₂ ω)
             let (re, im) = (cfg.l1 - w * w, cfg.l2 * w);
             let g_ref = cfg.l1 / (re * re + im * im).sqrt();
             let ph_ref = -im.atan2(re);
-            assert!((g - g_ref).abs() / g_ref < 0.02, "{cfg:?} ω={w}: gain {g} vs {g_ref}");
+            assert!(
+                (g - g_ref).abs() / g_ref < 0.02,
+                "{cfg:?} ω={w}: gain {g} vs {g_ref}"
+            );
             let dph = (ph - ph_ref).to_degrees();
             assert!(dph.abs() < 2.0, "{cfg:?} ω={w}: phase error {dph}°");
         }
@@ -53,7 +60,10 @@ fn constant_disturbance_is_estimated_exactly() {
     // At rest at q = 0.3 rad under d = 2.5 rad/s², cancelled by a = 2.5 (q̈ = a − d = 0), the
     // observer started knowing nothing must converge to d and zero velocity exactly (the
     // discretisation keeps the continuous equilibrium), here to rounding.
-    for cfg in [ObserverConfig { l1: 0.6, l2: 1.7 }, ObserverConfig { l1: 25.0, l2: 10.0 }] {
+    for cfg in [
+        ObserverConfig { l1: 0.6, l2: 1.7 },
+        ObserverConfig { l1: 25.0, l2: 10.0 },
+    ] {
         let dob = DisturbanceObserver::<f64>::new(&cfg, 1e-3).unwrap();
         let (q, d) = (0.3, 2.5);
         let mut s = dob.rest_state(0.0);
@@ -61,7 +71,11 @@ fn constant_disturbance_is_estimated_exactly() {
             dob.step(&mut s, q, d);
         }
         let e = dob.estimate(&s, q);
-        assert!((e.disturbance - d).abs() < 1e-12, "{cfg:?}: estimate {}", e.disturbance);
+        assert!(
+            (e.disturbance - d).abs() < 1e-12,
+            "{cfg:?}: estimate {}",
+            e.disturbance
+        );
         assert!(e.velocity.abs() < 1e-12, "{cfg:?}: velocity {}", e.velocity);
     }
 }
@@ -78,7 +92,10 @@ fn velocity_estimate_follows_a_ramp() {
         last = Some(dob.step(&mut s, v * k as f64 * 1e-3, 0.0));
     }
     let e = last.unwrap();
-    assert!((e.velocity - v).abs() < 1e-9 && e.disturbance.abs() < 1e-9, "{e:?}");
+    assert!(
+        (e.velocity - v).abs() < 1e-9 && e.disturbance.abs() < 1e-9,
+        "{e:?}"
+    );
 }
 
 #[test]
@@ -86,12 +103,21 @@ fn ill_conditioned_or_invalid_gains_are_rejected() {
     let ok = ObserverConfig { l1: 0.6, l2: 1.7 };
     assert!(DisturbanceObserver::<f32>::new(&ok, 1e-3).is_ok());
     for (cfg, dt) in [
-        (ObserverConfig { l1: f64::NAN, l2: 1.7 }, 1e-3),
+        (
+            ObserverConfig {
+                l1: f64::NAN,
+                l2: 1.7,
+            },
+            1e-3,
+        ),
         (ObserverConfig { l1: 0.6, l2: -1.0 }, 1e-3),
         (ObserverConfig { l1: 1e8, l2: 1.7 }, 1e-3),
         (ObserverConfig { l1: 0.6, l2: 1e4 }, 1e-3),
         (ok, 0.0),
     ] {
-        assert!(DisturbanceObserver::<f64>::new(&cfg, dt).is_err(), "{cfg:?} dt={dt}");
+        assert!(
+            DisturbanceObserver::<f64>::new(&cfg, dt).is_err(),
+            "{cfg:?} dt={dt}"
+        );
     }
 }

@@ -10,14 +10,25 @@ const DEG: f64 = std::f64::consts::PI / 180.0;
 fn trim_holds_the_horizontal_at_rest() {
     let p = Params::default();
     let (u1, u2) = p.trim(0.0);
-    assert!((u1 - 0.561).abs() < 5e-4, "trim u1 = {u1}, model.md says 0.561");
+    assert!(
+        (u1 - 0.561).abs() < 5e-4,
+        "trim u1 = {u1}, model.md says 0.561"
+    );
     let plant = Plant::<f64>::new(p).unwrap();
     let mut x = plant.trimmed_state(0.0, 0.0);
     for _ in 0..20_000 {
         plant.step(&mut x, [u1, u2], [0.0, 0.0], 1e-3);
     }
-    assert!(x[PSI].abs() < 1e-9 && x[PSI_DOT].abs() < 1e-9, "ψ drifted to {}", x[PSI]);
-    assert!(x[PHI].abs() < 1e-9, "φ drifted to {} (reaction torque not balanced)", x[PHI]);
+    assert!(
+        x[PSI].abs() < 1e-9 && x[PSI_DOT].abs() < 1e-9,
+        "ψ drifted to {}",
+        x[PSI]
+    );
+    assert!(
+        x[PHI].abs() < 1e-9,
+        "φ drifted to {} (reaction torque not balanced)",
+        x[PHI]
+    );
     // A slightly lower command lets the body fall: the trim is the balance, not an artefact.
     let mut y = plant.trimmed_state(0.0, 0.0);
     for _ in 0..1000 {
@@ -58,7 +69,11 @@ fn linearised_elevation_poles_match_model_md() {
     // ψ = +30°: a real unstable pole near +1.9 s⁻¹.
     let up = body_poles(30.0 * DEG);
     assert_eq!(up[0].1, 0.0);
-    assert!((up[0].0 - 1.9).abs() / 1.9 < 0.02, "unstable pole {:?}", up[0]);
+    assert!(
+        (up[0].0 - 1.9).abs() / 1.9 < 0.02,
+        "unstable pole {:?}",
+        up[0]
+    );
     // ψ = −30°: a lightly damped stable pair near −0.21 ± 2.08j s⁻¹.
     let down = body_poles(-30.0 * DEG);
     let (re, im) = down[0];
@@ -83,7 +98,9 @@ fn integrate(dt: f64) -> PlantState<f64> {
     let n = (2.0 / dt).round() as usize;
     for k in 0..n {
         let t0 = k as f64 * dt;
-        plant.step_with(&mut x, [0.62, 0.2], t0, dt, |t| [0.5 * (3.0 * t).sin(), 0.2 * t.cos()]);
+        plant.step_with(&mut x, [0.62, 0.2], t0, dt, |t| {
+            [0.5 * (3.0 * t).sin(), 0.2 * t.cos()]
+        });
     }
     x
 }
@@ -95,7 +112,10 @@ fn rk4_is_fourth_order() {
     let (e1, e2, e3) = (err(0.02), err(0.01), err(0.005));
     for (a, b) in [(e1, e2), (e2, e3)] {
         let ratio = a / b;
-        assert!((ratio - 16.0).abs() <= 3.0, "error ratio {ratio} (errors {a:e}, {b:e})");
+        assert!(
+            (ratio - 16.0).abs() <= 3.0,
+            "error ratio {ratio} (errors {a:e}, {b:e})"
+        );
     }
 }
 
@@ -130,7 +150,10 @@ fn step_is_total() {
     let bad = [f32::NAN, f32::INFINITY, -f32::INFINITY, 1e30, -1e30];
     for (i, &v) in bad.iter().enumerate() {
         let applied = plant.step(&mut x, [v, 0.3], [v, -v], 1e-3);
-        assert!(applied.u.iter().all(|u| u.is_finite() && u.abs() <= 1.0), "case {i}");
+        assert!(
+            applied.u.iter().all(|u| u.is_finite() && u.abs() <= 1.0),
+            "case {i}"
+        );
         plant.step(&mut x, [0.5, 0.0], [0.0, 0.0], v);
         assert!(x.iter().all(|s| s.is_finite()), "case {i}: {x:?}");
     }

@@ -55,7 +55,12 @@ pub fn run(cfg: &ControllerConfig, plant_params: Params, dist: impl Fn(f64) -> [
     let (u1, u2) = plant_params.trim(0.0);
     let mut s = lp.start(plant.trimmed_state(0.0, 0.0), [u1, u2]);
     let n = (DURATION / dt).round() as usize;
-    let mut tr = Trace { t: vec![], q: [vec![], vec![]], r: [vec![], vec![]], u: [vec![], vec![]] };
+    let mut tr = Trace {
+        t: vec![],
+        q: [vec![], vec![]],
+        r: [vec![], vec![]],
+        u: [vec![], vec![]],
+    };
     for _ in 0..n {
         let t = s.t;
         let r = reference_at(t);
@@ -72,7 +77,9 @@ pub fn run(cfg: &ControllerConfig, plant_params: Params, dist: impl Fn(f64) -> [
 
 pub fn run_preset(p: Preset) -> Trace {
     let nominal = Params::default();
-    run(&ControllerConfig::preset(p, &nominal), nominal, |_| [0.0, 0.0])
+    run(&ControllerConfig::preset(p, &nominal), nominal, |_| {
+        [0.0, 0.0]
+    })
 }
 
 /// Metrics of every step after the first, for axis `axis`.
@@ -80,7 +87,11 @@ pub fn step_metrics(tr: &Trace, axis: usize) -> Vec<StepMetrics> {
     let mut out = vec![];
     for k in 1..STEPS.len() {
         let t0 = STEPS[k].0;
-        let t1 = if k + 1 < STEPS.len() { STEPS[k + 1].0 } else { DURATION };
+        let t1 = if k + 1 < STEPS.len() {
+            STEPS[k + 1].0
+        } else {
+            DURATION
+        };
         let from = [STEPS[k - 1].1, STEPS[k - 1].2][axis] * DEG;
         let to = [STEPS[k].1, STEPS[k].2][axis] * DEG;
         let h = to - from;

@@ -32,7 +32,10 @@ impl<S: Scalar> Lti2<S> {
         let g1 = psi[(1, 0)] * b[0] + psi[(1, 1)] * b[1];
         let c = S::from_f64;
         Self {
-            phi: [[c(phi[(0, 0)]), c(phi[(0, 1)])], [c(phi[(1, 0)]), c(phi[(1, 1)])]],
+            phi: [
+                [c(phi[(0, 0)]), c(phi[(0, 1)])],
+                [c(phi[(1, 0)]), c(phi[(1, 1)])],
+            ],
             gamma: [c(g0), c(g1)],
         }
     }
@@ -87,7 +90,11 @@ impl<S: Scalar> Actuator<S> {
         let compensator = if cfg.compensator_time_constant > 0.0 {
             let (t, tf) = (cfg.time_constant, cfg.compensator_time_constant);
             let rf = 1.0 / tf;
-            let filter = Lti2::new(Matrix2::new(0.0, 1.0, -rf * rf, -2.0 * rf), [0.0, rf * rf], dt);
+            let filter = Lti2::new(
+                Matrix2::new(0.0, 1.0, -rf * rf, -2.0 * rf),
+                [0.0, rf * rf],
+                dt,
+            );
             // u = y + 2Tẏ + T²ÿ with ÿ = (ω_d − y − 2T_f ẏ)/T_f².
             let q = t * t * rf * rf;
             let c = S::from_f64;
@@ -100,7 +107,10 @@ impl<S: Scalar> Actuator<S> {
 
     /// Steady state at command `u` (the rotor at speed u).
     pub fn rest_state(&self, u: S) -> ActuatorState<S> {
-        ActuatorState { motor: [u, u], compensator: [u, S::ZERO] }
+        ActuatorState {
+            motor: [u, u],
+            compensator: [u, S::ZERO],
+        }
     }
 
     /// The command that makes the rotor follow the desired speed `w_des` (MU): the compensator

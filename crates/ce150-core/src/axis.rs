@@ -208,12 +208,26 @@ impl<S: Scalar> Axis<S> {
     pub fn step(&self, s: &mut AxisState<S>, q: S, r: S) -> AxisOutput<S> {
         self.reference.advance(&mut s.reference, r);
         let rf = s.reference;
-        let mut out = AxisOutput { q_ref: rf.q, qd_ref: rf.qd, qdd_ref: rf.qdd, ..AxisOutput::default() };
+        let mut out = AxisOutput {
+            q_ref: rf.q,
+            qd_ref: rf.qd,
+            qdd_ref: rf.qdd,
+            ..AxisOutput::default()
+        };
         let u_raw = match &self.law {
-            Law::DobSmc { smc, dob, use_observer_velocity, actuator } => {
+            Law::DobSmc {
+                smc,
+                dob,
+                use_observer_velocity,
+                actuator,
+            } => {
                 let est = dob.estimate(&s.observer, q);
                 let v_diff = self.diff.step(&mut s.difference, q);
-                let v = if *use_observer_velocity { est.velocity } else { v_diff };
+                let v = if *use_observer_velocity {
+                    est.velocity
+                } else {
+                    v_diff
+                };
                 let (sigma, qdd_des) = smc.desired_acceleration(q - rf.q, v - rf.qd, rf.qdd);
                 let acc = qdd_des + est.disturbance;
                 let w_des = self.prop.speed_for(acc);

@@ -48,7 +48,13 @@ impl<T: RealField + Copy, S: Scalar> ClosedLoop<T, S> {
         if substeps == 0 || substeps > 1000 {
             return Err(ConfigError::OutOfRange("substeps"));
         }
-        Ok(Self { plant, controller, dt, substeps, delay })
+        Ok(Self {
+            plant,
+            controller,
+            dt,
+            substeps,
+            delay,
+        })
     }
 
     /// Control sample time, s.
@@ -61,9 +67,10 @@ impl<T: RealField + Copy, S: Scalar> ClosedLoop<T, S> {
         let q = [to_f64(x[PSI]), to_f64(x[PHI])];
         LoopState {
             plant: x,
-            controller: self
-                .controller
-                .init([S::from_f64(q[0]), S::from_f64(q[1])], [S::from_f64(u[0]), S::from_f64(u[1])]),
+            controller: self.controller.init(
+                [S::from_f64(q[0]), S::from_f64(q[1])],
+                [S::from_f64(u[0]), S::from_f64(u[1])],
+            ),
             applied: [convert(u[0]), convert(u[1])],
             t: 0.0,
         }
@@ -71,7 +78,13 @@ impl<T: RealField + Copy, S: Scalar> ClosedLoop<T, S> {
 
     /// One control sample. `measure` turns the true (ψ, φ) into what the sensors report,
     /// `refs` are the raw references, `dist(t)` the disturbances (rad/s²) at time t.
-    pub fn step<M, D>(&self, s: &mut LoopState<T, S>, refs: [f64; 2], mut measure: M, dist: D) -> ControllerOutput<S>
+    pub fn step<M, D>(
+        &self,
+        s: &mut LoopState<T, S>,
+        refs: [f64; 2],
+        mut measure: M,
+        dist: D,
+    ) -> ControllerOutput<S>
     where
         M: FnMut([f64; 2]) -> [f64; 2],
         D: Fn(f64) -> [f64; 2],
@@ -87,10 +100,11 @@ impl<T: RealField + Copy, S: Scalar> ClosedLoop<T, S> {
         let h = self.dt / f64::from(self.substeps);
         for i in 0..self.substeps {
             let t0 = s.t + h * f64::from(i);
-            self.plant.step_with(&mut s.plant, u, convert(t0), convert(h), |t: T| {
-                let d = dist(to_f64(t));
-                [convert(d[0]), convert(d[1])]
-            });
+            self.plant
+                .step_with(&mut s.plant, u, convert(t0), convert(h), |t: T| {
+                    let d = dist(to_f64(t));
+                    [convert(d[0]), convert(d[1])]
+                });
         }
         s.applied = u_new;
         s.t += self.dt;

@@ -21,7 +21,11 @@ pub struct FaultPolicy {
 
 impl Default for FaultPolicy {
     fn default() -> Self {
-        Self { tolerance: 5.0 * crate::params::DEG, hold_samples: 50, cut_time_constant: 0.5 }
+        Self {
+            tolerance: 5.0 * crate::params::DEG,
+            hold_samples: 50,
+            cut_time_constant: 0.5,
+        }
     }
 }
 
@@ -137,7 +141,11 @@ impl<S: Scalar> Controller<S> {
                     s.axes[i].u = *ui;
                 }
             }
-            return ControllerOutput { u, fault: true, ..ControllerOutput::default() };
+            return ControllerOutput {
+                u,
+                fault: true,
+                ..ControllerOutput::default()
+            };
         }
         if s.fault_count > 0 {
             // Recover from the first good sample, bumpless from the command now running.
@@ -145,6 +153,10 @@ impl<S: Scalar> Controller<S> {
         }
         let e = self.axes[0].step(&mut s.axes[0], q[0], r[0]);
         let a = self.axes[1].step(&mut s.axes[1], q[1], r[1]);
-        ControllerOutput { u: [e.u, a.u], axes: [e, a], fault: false }
+        ControllerOutput {
+            u: [e.u, a.u],
+            axes: [e, a],
+            fault: false,
+        }
     }
 }

@@ -8,7 +8,10 @@ use nalgebra::SMatrix;
 /// Scaling and squaring: the Taylor series is summed for h/2ˢ with ‖A‖h/2ˢ ≤ ½ (terms until
 /// they stop changing the sum), then doubled s times with Φ(2t) = Φ(t)², Ψ(2t) = Ψ(t) + Φ(t)Ψ(t).
 /// Accurate to a few ulps of ‖Φ‖ for the well-scaled systems of this crate.
-pub fn zoh<const N: usize>(a: &SMatrix<f64, N, N>, h: f64) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>) {
+pub fn zoh<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    h: f64,
+) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>) {
     let norm = a.iter().fold(0.0f64, |m, x| m.max(x.abs())) * N as f64 * h;
     let mut s = 0u32;
     let mut scaled = norm;

@@ -40,7 +40,9 @@ pub mod velocity;
 pub use actuator::{Actuator, ActuatorConfig, ActuatorState};
 pub use axis::{Axis, AxisConfig, AxisOutput, AxisState, DobSmcConfig, LawConfig};
 pub use closed_loop::{ClosedLoop, LoopState};
-pub use controller::{Controller, ControllerConfig, ControllerOutput, ControllerState, FaultPolicy};
+pub use controller::{
+    Controller, ControllerConfig, ControllerOutput, ControllerState, FaultPolicy,
+};
 pub use error::ConfigError;
 pub use observer::{DisturbanceObserver, Estimate, ObserverConfig, ObserverState};
 pub use params::Params;

@@ -36,7 +36,7 @@ pub struct ObserverConfig {
 /// let dob = DisturbanceObserver::<f64>::new(&ObserverConfig { l1: 0.6, l2: 1.7 }, 1e-3).unwrap();
 /// let mut s = dob.rest_state(0.2);
 /// // A constant disturbance of 0.5 rad/s² (so q̈ = a − 0.5), cancelled by a = 0.5:
-/// for _ in 0..40_000 { dob.step(&mut s, 0.2, 0.5); }
+/// for _ in 0..60_000 { dob.step(&mut s, 0.2, 0.5); }
 /// assert!((dob.estimate(&s, 0.2).disturbance - 0.5).abs() < 1e-9);
 /// assert!(DisturbanceObserver::<f64>::new(&ObserverConfig { l1: 0.0, l2: 1.7 }, 1e-3).is_err());
 /// ```
@@ -103,7 +103,10 @@ impl<S: Scalar> DisturbanceObserver<S> {
         let g_a = psi * b.column(1);
         let c = S::from_f64;
         Ok(Self {
-            phi: [[c(phi[(0, 0)]), c(phi[(0, 1)])], [c(phi[(1, 0)]), c(phi[(1, 1)])]],
+            phi: [
+                [c(phi[(0, 0)]), c(phi[(0, 1)])],
+                [c(phi[(1, 0)]), c(phi[(1, 1)])],
+            ],
             gamma: [[c(g_q0[0]), c(g_a[0])], [c(g_q0[1]), c(g_a[1])]],
             gamma_next: [c(g_q1[0]), c(g_q1[1])],
             l1: c(l1),
@@ -119,7 +122,10 @@ impl<S: Scalar> DisturbanceObserver<S> {
     /// The steady state at rest at `q` under a constant `disturbance` (rad/s², paper sign).
     pub fn state_at(&self, q: S, disturbance: S) -> ObserverState<S> {
         let g = &self.gamma_next;
-        ObserverState { z1: -(disturbance + self.l1 * q) - g[0] * q, z2: -(self.l2 * q) - g[1] * q }
+        ObserverState {
+            z1: -(disturbance + self.l1 * q) - g[0] * q,
+            z2: -(self.l2 * q) - g[1] * q,
+        }
     }
 
     /// (z₁, z₂) at the sample whose position is `q`.
@@ -132,7 +138,10 @@ impl<S: Scalar> DisturbanceObserver<S> {
     #[inline]
     pub fn estimate(&self, s: &ObserverState<S>, q: S) -> Estimate<S> {
         let (z1, z2) = self.z(s, q);
-        Estimate { disturbance: -(z1 + self.l1 * q), velocity: z2 + self.l2 * q }
+        Estimate {
+            disturbance: -(z1 + self.l1 * q),
+            velocity: z2 + self.l2 * q,
+        }
     }
 
     /// Advances the state over one sample with `q` the measured position and `a` the

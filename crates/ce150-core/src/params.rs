@@ -150,12 +150,18 @@ impl Params {
 
     /// The main propeller's law τ₁(ω₁).
     pub const fn main_propeller(&self) -> Propeller {
-        Propeller { a: self.a1, b: self.b1 }
+        Propeller {
+            a: self.a1,
+            b: self.b1,
+        }
     }
 
     /// The tail propeller's law τ₂(ω₂).
     pub const fn tail_propeller(&self) -> Propeller {
-        Propeller { a: self.a2, b: self.b2 }
+        Propeller {
+            a: self.a2,
+            b: self.b2,
+        }
     }
 
     /// Azimuth inertia a_φ(ψ) = a_ψ cos ψ, kg·m².
@@ -170,7 +176,10 @@ impl Params {
     pub fn trim(&self, psi: f64) -> (f64, f64) {
         let u1 = self.main_propeller().speed_for(self.mgl * libm::cos(psi));
         let u2 = self.tail_propeller().speed_for(self.k_r * u1);
-        (u1.clamp(-self.u_max, self.u_max), u2.clamp(-self.u_max, self.u_max))
+        (
+            u1.clamp(-self.u_max, self.u_max),
+            u2.clamp(-self.u_max, self.u_max),
+        )
     }
 
     /// The same parameters with every physical coefficient multiplied by `1 + rel[i]`, in the
@@ -234,12 +243,25 @@ mod tests {
     fn every_bad_field_is_named() {
         let d = Params::default();
         let cases: [(Params, &str); 8] = [
-            (Params { a_psi: f64::NAN, ..d }, "a_psi"),
+            (
+                Params {
+                    a_psi: f64::NAN,
+                    ..d
+                },
+                "a_psi",
+            ),
             (Params { a_psi: -1.0, ..d }, "a_psi"),
             (Params { b_phi: -1e-3, ..d }, "b_phi"),
             (Params { t_p: 0.0, ..d }, "t_p"),
             (Params { u_max: 2.0, ..d }, "u_max"),
-            (Params { psi_min: 0.5, psi_max: 0.4, ..d }, "psi_max"),
+            (
+                Params {
+                    psi_min: 0.5,
+                    psi_max: 0.4,
+                    ..d
+                },
+                "psi_max",
+            ),
             (Params { psi_max: 2.0, ..d }, "psi_max"),
             (Params { mgl: 0.2, ..d }, "mgl"),
         ];

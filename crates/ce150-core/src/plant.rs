@@ -157,20 +157,19 @@ impl<T: RealField + Copy> Plant<T> {
 
     /// Saturates the inputs to ±u_max; a non-finite input becomes 0 (motor off).
     pub fn saturate(&self, u: [T; 2]) -> Applied<T> {
-        let mut out = Applied { u, saturated: [false; 2] };
-        for i in 0..2 {
-            let v = u[i];
-            out.u[i] = if !v.is_finite() {
-                out.saturated[i] = true;
-                T::zero()
+        let mut out = Applied {
+            u,
+            saturated: [false; 2],
+        };
+        for ((ui, sat), v) in out.u.iter_mut().zip(&mut out.saturated).zip(u) {
+            (*ui, *sat) = if !v.is_finite() {
+                (T::zero(), true)
             } else if v > self.u_max {
-                out.saturated[i] = true;
-                self.u_max
+                (self.u_max, true)
             } else if v < -self.u_max {
-                out.saturated[i] = true;
-                -self.u_max
+                (-self.u_max, true)
             } else {
-                v
+                (v, false)
             };
         }
         out
@@ -232,18 +231,32 @@ impl<T: RealField + Copy> Plant<T> {
 
     /// As [`Plant::step`], with disturbances evaluated at each RK4 stage's time: `dist(t)` for
     /// t ∈ {t₀, t₀ + dt/2, t₀ + dt}.
-    pub fn step_with<D>(&self, x: &mut PlantState<T>, u: [T; 2], t0: T, dt: T, dist: D) -> Applied<T>
+    pub fn step_with<D>(
+        &self,
+        x: &mut PlantState<T>,
+        u: [T; 2],
+        t0: T,
+        dt: T,
+        dist: D,
+    ) -> Applied<T>
     where
         D: Fn(T) -> [T; 2],
     {
         let applied = self.saturate(u);
-        if !(dt > T::zero()) || !dt.is_finite() || !x.iter().all(|v| v.is_finite()) {
+        if dt.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater)
+            || !dt.is_finite()
+            || !x.iter().all(|v| v.is_finite())
+        {
             return applied;
         }
         let next = rk4_step(
             |t, s| {
                 let d = dist(t);
-                self.derivatives(s, applied.u, [clean_disturbance(d[0]), clean_disturbance(d[1])])
+                self.derivatives(
+                    s,
+                    applied.u,
+                    [clean_disturbance(d[0]), clean_disturbance(d[1])],
+                )
             },
             t0,
             x,
@@ -269,7 +282,11 @@ impl<T: RealField + Copy> Plant<T> {
 
 fn clean_disturbance<T: RealField + Copy>(d: T) -> T {
     let lim: T = convert(MAX_DISTURBANCE);
-    if !d.is_finite() { T::zero() } else { d.clamp(-lim, lim) }
+    if !d.is_finite() {
+        T::zero()
+    } else {
+        d.clamp(-lim, lim)
+    }
 }
 
 fn stop<T: RealField + Copy>(x: &mut PlantState<T>, q: usize, v: usize, lo: T, hi: T) {

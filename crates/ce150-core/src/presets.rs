@@ -27,7 +27,12 @@ pub enum Preset {
 
 impl Preset {
     /// Every preset, in the order tables list them.
-    pub const ALL: [Preset; 4] = [Preset::Paper, Preset::Dob, Preset::Pid, Preset::ActuatorAware];
+    pub const ALL: [Preset; 4] = [
+        Preset::Paper,
+        Preset::Dob,
+        Preset::Pid,
+        Preset::ActuatorAware,
+    ];
 
     /// The preset's name as scenarios, the CLI and Python spell it.
     pub const fn name(self) -> &'static str {
@@ -65,24 +70,41 @@ impl ControllerConfig {
             a_n: p.a_psi,
             propeller,
             u_max: p.u_max,
-            reference: ReferenceConfig { bandwidth: bw, min, max },
+            reference: ReferenceConfig {
+                bandwidth: bw,
+                min,
+                max,
+            },
             law,
         };
-        let diff = VelocitySource::FilteredDifference { time_constant: VELOCITY_TIME_CONSTANT };
+        let diff = VelocitySource::FilteredDifference {
+            time_constant: VELOCITY_TIME_CONSTANT,
+        };
         let smc = |sliding, observer, actuator| {
-            LawConfig::DobSmc(DobSmcConfig { sliding, observer, velocity: diff, actuator })
+            LawConfig::DobSmc(DobSmcConfig {
+                sliding,
+                observer,
+                velocity: diff,
+                actuator,
+            })
         };
         let (le, la) = match preset {
             Preset::Paper | Preset::Dob => {
                 let alpha = if preset == Preset::Paper { 0.5 } else { 1.0 };
                 (
                     smc(
-                        SlidingConfig { alpha, ..SlidingConfig::PAPER_ELEVATION },
+                        SlidingConfig {
+                            alpha,
+                            ..SlidingConfig::PAPER_ELEVATION
+                        },
                         ObserverConfig { l1: 0.6, l2: 1.7 },
                         None,
                     ),
                     smc(
-                        SlidingConfig { alpha, ..SlidingConfig::PAPER_AZIMUTH },
+                        SlidingConfig {
+                            alpha,
+                            ..SlidingConfig::PAPER_AZIMUTH
+                        },
                         ObserverConfig { l1: 1.2, l2: 1.7 },
                         None,
                     ),
@@ -109,20 +131,48 @@ impl ControllerConfig {
             ),
             Preset::ActuatorAware => (
                 smc(
-                    SlidingConfig { k: 4.0, k1: 1.8, alpha: 0.75, boundary_layer: 0.05 },
+                    SlidingConfig {
+                        k: 4.0,
+                        k1: 1.8,
+                        alpha: 0.75,
+                        boundary_layer: 0.05,
+                    },
                     ObserverConfig { l1: 25.0, l2: 10.0 },
-                    Some(ActuatorConfig { time_constant: p.t1, compensator_time_constant: 0.05 }),
+                    Some(ActuatorConfig {
+                        time_constant: p.t1,
+                        compensator_time_constant: 0.05,
+                    }),
                 ),
                 smc(
-                    SlidingConfig { k: 1.0, k1: 4.0, alpha: 0.75, boundary_layer: 0.05 },
+                    SlidingConfig {
+                        k: 1.0,
+                        k1: 4.0,
+                        alpha: 0.75,
+                        boundary_layer: 0.05,
+                    },
                     ObserverConfig { l1: 25.0, l2: 10.0 },
-                    Some(ActuatorConfig { time_constant: p.t2, compensator_time_constant: 0.05 }),
+                    Some(ActuatorConfig {
+                        time_constant: p.t2,
+                        compensator_time_constant: 0.05,
+                    }),
                 ),
             ),
         };
         Self {
-            elevation: axis(p.main_propeller(), p.psi_min, p.psi_max, REFERENCE_BANDWIDTH[0], le),
-            azimuth: axis(p.tail_propeller(), p.phi_min, p.phi_max, REFERENCE_BANDWIDTH[1], la),
+            elevation: axis(
+                p.main_propeller(),
+                p.psi_min,
+                p.psi_max,
+                REFERENCE_BANDWIDTH[0],
+                le,
+            ),
+            azimuth: axis(
+                p.tail_propeller(),
+                p.phi_min,
+                p.phi_max,
+                REFERENCE_BANDWIDTH[1],
+                la,
+            ),
             fault: FaultPolicy::default(),
         }
     }

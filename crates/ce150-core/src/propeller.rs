@@ -73,7 +73,10 @@ mod tests {
 
     #[test]
     fn inverse_is_exact_both_signs() {
-        let p = Propeller { a: 0.105, b: 0.00936 };
+        let p = Propeller {
+            a: 0.105,
+            b: 0.00936,
+        };
         for w in [-1.0, -0.4, -1e-3, 0.0, 1e-3, 0.2, 0.561, 1.0] {
             assert!((p.speed_for(p.torque(w)) - w).abs() < 1e-12);
             let m = p.in_acceleration_units::<f64>(4.37e-3);

@@ -65,7 +65,17 @@ impl<S: Scalar> ReferenceFilter<S> {
     pub fn new(cfg: &ReferenceConfig, dt: f64) -> Result<Self, ConfigError> {
         cfg.validate(dt)?;
         let w = cfg.bandwidth;
-        let a = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -w * w * w, -3.0 * w * w, -3.0 * w);
+        let a = Matrix3::new(
+            0.0,
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            -w * w * w,
+            -3.0 * w * w,
+            -3.0 * w,
+        );
         let (phi, psi) = zoh(&a, dt);
         let c = S::from_f64;
         let g = psi.column(2) * (w * w * w);
@@ -79,13 +89,21 @@ impl<S: Scalar> ReferenceFilter<S> {
 
     /// At rest at `q` (clamped to the range).
     pub fn rest_state(&self, q: S) -> ReferenceState<S> {
-        ReferenceState { q: q.clamp_to(self.min, self.max), qd: S::ZERO, qdd: S::ZERO }
+        ReferenceState {
+            q: q.clamp_to(self.min, self.max),
+            qd: S::ZERO,
+            qdd: S::ZERO,
+        }
     }
 
     /// Clamps a raw reference to the range; a non-finite one (floats) becomes `fallback`.
     #[inline]
     pub fn clamp(&self, r: S, fallback: S) -> S {
-        if r.is_finite() { r.clamp_to(self.min, self.max) } else { fallback }
+        if r.is_finite() {
+            r.clamp_to(self.min, self.max)
+        } else {
+            fallback
+        }
     }
 
     /// Advances the filter by one sample toward the raw reference `r` (clamped here).
@@ -95,6 +113,10 @@ impl<S: Scalar> ReferenceFilter<S> {
         let (p, g) = (&self.phi, &self.gamma);
         let x = [s.q, s.qd, s.qdd];
         let row = |i: usize| p[i][0] * x[0] + p[i][1] * x[1] + p[i][2] * x[2] + g[i] * r;
-        *s = ReferenceState { q: row(0), qd: row(1), qdd: row(2) };
+        *s = ReferenceState {
+            q: row(0),
+            qd: row(1),
+            qdd: row(2),
+        };
     }
 }

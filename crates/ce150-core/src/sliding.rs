@@ -50,9 +50,19 @@ pub struct SlidingSurface<S> {
 
 impl SlidingConfig {
     /// The paper's elevation gains (§III): k = 4, k₁ = 1.8, sign law.
-    pub const PAPER_ELEVATION: Self = Self { k: 4.0, k1: 1.8, alpha: 0.5, boundary_layer: 0.0 };
+    pub const PAPER_ELEVATION: Self = Self {
+        k: 4.0,
+        k1: 1.8,
+        alpha: 0.5,
+        boundary_layer: 0.0,
+    };
     /// The paper's azimuth gains (§III): k = 1, k₁ = 4, sign law.
-    pub const PAPER_AZIMUTH: Self = Self { k: 1.0, k1: 4.0, alpha: 0.5, boundary_layer: 0.0 };
+    pub const PAPER_AZIMUTH: Self = Self {
+        k: 1.0,
+        k1: 4.0,
+        alpha: 0.5,
+        boundary_layer: 0.0,
+    };
 
     /// Checks k, k₁ > 0, α ∈ [½, 1], boundary layer ≥ 0 (and > 0 for ½ < α < 1 is not
     /// required).
@@ -74,12 +84,30 @@ impl<S: Scalar> SlidingSurface<S> {
         let law = if beta >= 1.0 - 1e-12 {
             Law::Linear
         } else if beta <= 1e-12 {
-            if w > 0.0 { Law::SaturatedSign { inv_w: S::from_f64(1.0 / w) } } else { Law::Sign }
+            if w > 0.0 {
+                Law::SaturatedSign {
+                    inv_w: S::from_f64(1.0 / w),
+                }
+            } else {
+                Law::Sign
+            }
         } else {
-            let slope = if w > 0.0 { libm::pow(w, beta - 1.0) } else { 0.0 };
-            Law::Power { beta: S::from_f64(beta), w: S::from_f64(w), slope: S::from_f64(slope) }
+            let slope = if w > 0.0 {
+                libm::pow(w, beta - 1.0)
+            } else {
+                0.0
+            };
+            Law::Power {
+                beta: S::from_f64(beta),
+                w: S::from_f64(w),
+                slope: S::from_f64(slope),
+            }
         };
-        Ok(Self { k: S::from_f64(cfg.k), k1: S::from_f64(cfg.k1), law })
+        Ok(Self {
+            k: S::from_f64(cfg.k),
+            k1: S::from_f64(cfg.k1),
+            law,
+        })
     }
 
     /// σ = ė + k₁e.
@@ -98,7 +126,11 @@ impl<S: Scalar> SlidingSurface<S> {
             Law::SaturatedSign { inv_w } => (sigma * inv_w).clamp_to(-S::ONE, S::ONE),
             Law::Power { beta, w, slope } => {
                 let m = sigma.abs();
-                if m < w { sigma * slope } else { m.powf(beta) * sigma.signum0() }
+                if m < w {
+                    sigma * slope
+                } else {
+                    m.powf(beta) * sigma.signum0()
+                }
             }
         };
         (sigma, qdd_ref - self.k1 * e_dot - self.k * switching)
@@ -111,20 +143,38 @@ mod tests {
 
     #[test]
     fn laws_match_their_formulas() {
-        let base = SlidingConfig { k: 2.0, k1: 1.0, alpha: 0.5, boundary_layer: 0.0 };
+        let base = SlidingConfig {
+            k: 2.0,
+            k1: 1.0,
+            alpha: 0.5,
+            boundary_layer: 0.0,
+        };
         let sign = SlidingSurface::<f64>::new(&base).unwrap();
         assert_eq!(sign.desired_acceleration(0.0, 0.0, 0.3).1, 0.3);
         assert_eq!(sign.desired_acceleration(-0.5, 0.0, 0.0).1, 2.0);
         let lin = SlidingSurface::<f64>::new(&SlidingConfig { alpha: 1.0, ..base }).unwrap();
         // σ = 0.2 + 0.5 = 0.7; q̈ = −1·0.2 − 2·0.7
         assert!((lin.desired_acceleration(0.5, 0.2, 0.0).1 - (-1.6)).abs() < 1e-12);
-        let ft = SlidingSurface::<f64>::new(&SlidingConfig { alpha: 0.75, ..base }).unwrap();
+        let ft = SlidingSurface::<f64>::new(&SlidingConfig {
+            alpha: 0.75,
+            ..base
+        })
+        .unwrap();
         // σ = 0.25, |σ|^0.5 = 0.5
         assert!((ft.desired_acceleration(0.25, 0.0, 0.0).1 - (-1.0)).abs() < 1e-12);
-        let bl = SlidingSurface::<f64>::new(&SlidingConfig { boundary_layer: 0.5, ..base }).unwrap();
+        let bl = SlidingSurface::<f64>::new(&SlidingConfig {
+            boundary_layer: 0.5,
+            ..base
+        })
+        .unwrap();
         assert!((bl.desired_acceleration(0.25, 0.0, 0.0).1 - (-1.0)).abs() < 1e-12);
         // Power law with a layer is continuous at its edge.
-        let pl = SlidingSurface::<f64>::new(&SlidingConfig { alpha: 0.75, boundary_layer: 0.04, ..base }).unwrap();
+        let pl = SlidingSurface::<f64>::new(&SlidingConfig {
+            alpha: 0.75,
+            boundary_layer: 0.04,
+            ..base
+        })
+        .unwrap();
         let inside = pl.desired_acceleration(0.04 - 1e-9, 0.0, 0.0).1;
         let outside = pl.desired_acceleration(0.04 + 1e-9, 0.0, 0.0).1;
         assert!((inside - outside).abs() < 1e-6);

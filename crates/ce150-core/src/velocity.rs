@@ -42,13 +42,23 @@ impl<S: Scalar> FilteredDifference<S> {
         if time_constant < 0.0 {
             return Err(ConfigError::Negative("velocity_time_constant"));
         }
-        let a = if time_constant > 0.0 { libm::exp(-dt / time_constant) } else { 0.0 };
-        Ok(Self { a: S::from_f64(a), gain: S::from_f64((1.0 - a) / dt) })
+        let a = if time_constant > 0.0 {
+            libm::exp(-dt / time_constant)
+        } else {
+            0.0
+        };
+        Ok(Self {
+            a: S::from_f64(a),
+            gain: S::from_f64((1.0 - a) / dt),
+        })
     }
 
     /// At rest at `q`.
     pub fn rest_state(&self, q: S) -> DifferenceState<S> {
-        DifferenceState { q_prev: q, v: S::ZERO }
+        DifferenceState {
+            q_prev: q,
+            v: S::ZERO,
+        }
     }
 
     /// New velocity estimate from the position sample `q`, rad/s.

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs what the tests need and runs all of them: formatting, lints, the workspace tests,
+# and the no_std builds for the microcontroller targets. CI runs exactly this.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== rustfmt"
+rustup component add rustfmt clippy >/dev/null 2>&1 || true
+cargo fmt --all -- --check
+
+echo "== clippy"
+cargo clippy --workspace --all-targets --quiet -- -D warnings
+
+echo "== cargo test"
+cargo test --workspace
+
+echo "== no_std targets"
+bash scripts/check-no-std.sh
