@@ -7,7 +7,7 @@
 //!   double integrator; with T₁ ≤ 30 ms the same controller settles.
 //! - A fixed-gain PID cannot stabilise the elevation over its range (linear analysis: the
 //!   gravity stiffness changes sign at the horizontal); the preset is stable below ~+15°.
-//! - The actuator-aware DOB-SMC tracks every step with < 1 % overshoot and steady-state errors of
+//! - The actuator-aware DOB-SMC tracks every step with < 3 % overshoot and steady-state errors of
 //!   thousandths of a degree.
 
 mod common;
@@ -18,9 +18,10 @@ use common::*;
 #[test]
 fn actuator_aware_tracks_every_step() {
     let tr = run_preset(Preset::ActuatorAware);
-    // Measured: elevation os 0.0 %, ts 4.00 s, sse 0.0008°/0.0015°; azimuth os 0.4 %,
-    // ts 3.52 s, sse 0.0019°/0.0031°. Bounds: about 1.25× ts and 5× the errors.
-    for (axis, os, ts, sse, sse_max) in [(0, 0.01, 5.0, 0.005, 0.01), (1, 0.01, 4.5, 0.01, 0.02)] {
+    // Measured: elevation os 2.5 %, ts 4.46 s, sse 0.0008°/0.0022°; azimuth os 1.8 %,
+    // ts 3.37 s, sse 0.0006°/0.0026°. Bounds: ~1.5× the overshoot, +0.5–1 s, ~5× the errors.
+    for (axis, os, ts, sse, sse_max) in [(0, 0.04, 5.0, 0.005, 0.01), (1, 0.03, 4.5, 0.005, 0.015)]
+    {
         for (k, m) in step_metrics(&tr, axis).iter().enumerate() {
             assert!(m.overshoot <= os, "axis {axis} step {k}: overshoot {m:?}");
             assert!(m.settling <= ts, "axis {axis} step {k}: settling {m:?}");

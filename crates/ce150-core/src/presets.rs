@@ -80,11 +80,18 @@ impl ControllerConfig {
         let diff = VelocitySource::FilteredDifference {
             time_constant: VELOCITY_TIME_CONSTANT,
         };
-        let smc = |sliding, observer, actuator| {
+        let smc = |sliding, observer, actuator: Option<ActuatorConfig>| {
+            // The actuator-aware design takes the observer's velocity: a second-order low-pass
+            // of the position, far quieter under quantisation than a filtered difference.
+            let velocity = if actuator.is_some() {
+                VelocitySource::Observer
+            } else {
+                diff
+            };
             LawConfig::DobSmc(DobSmcConfig {
                 sliding,
                 observer,
-                velocity: diff,
+                velocity,
                 actuator,
             })
         };

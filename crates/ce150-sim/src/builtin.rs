@@ -1,0 +1,159 @@
+//! The built-in scenarios.
+
+use ce150_core::Preset;
+
+use crate::scenario::{Deviation, Disturbance, Initial, Program, Scenario, Sensor};
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// Gust amplitude of `paper-sim`, rad/s² on each component and axis. The paper's 10 is read
+/// as rad/s² by model.md; on the azimuth that is a_ψ·10 = 0.044 N·m at 0.5 rad/s, 70 % of the
+/// tail rotor's full torque (0.062 N·m), leaving almost nothing to track with. 2 rad/s² is the
+/// largest round value at which the actuator-aware design keeps both axes off their limits.
+pub const PAPER_SIM_GUST: f64 = 2.0;
+
+/// Names of the built-in scenarios, in listing order.
+pub const NAMES: [&str; 4] = ["nominal", "paper-sim", "paper-sim-strong", "rig"];
+
+fn program(steps: &[(f64, f64)]) -> Program {
+    Program {
+        steps: steps.iter().map(|&(t, v)| (t, v * DEG)).collect(),
+    }
+}
+
+fn base(name: &str, description: &str, duration: f64) -> Scenario {
+    Scenario {
+        name: name.into(),
+        description: description.into(),
+        duration,
+        dt: 1e-3,
+        substeps: 1,
+        initial: Initial::Trimmed { psi: 0.0, phi: 0.0 },
+        reference: [program(&[(0.0, 0.0)]), program(&[(0.0, 0.0)])],
+        preset: Preset::ActuatorAware,
+        disturbance: [vec![], vec![]],
+        deviation: Deviation::None,
+        coulomb: [0.0, 0.0],
+        sensor: Sensor {
+            quantization: 0.0,
+            noise_std: 0.0,
+            seed: 0,
+        },
+        delay: false,
+    }
+}
+
+/// The built-in scenario `name`, if there is one.
+pub fn builtin(name: &str) -> Option<Scenario> {
+    let whole_range = [
+        program(&[
+            (0.0, 0.0),
+            (1.0, 40.0),
+            (13.0, -40.0),
+            (25.0, 30.0),
+            (37.0, -20.0),
+            (49.0, 0.0),
+        ]),
+        program(&[
+            (0.0, 0.0),
+            (1.0, 120.0),
+            (13.0, -120.0),
+            (25.0, 60.0),
+            (37.0, -60.0),
+            (49.0, 0.0),
+        ]),
+    ];
+    let gust = |a: f64| vec![Disturbance::Gust { low: a, high: a }];
+    let sc = match name {
+        "nominal" => Scenario {
+            reference: [
+                program(&[
+                    (0.0, 0.0),
+                    (1.0, 20.0),
+                    (13.0, -25.0),
+                    (25.0, 38.0),
+                    (37.0, -35.0),
+                    (49.0, 0.0),
+                ]),
+                program(&[
+                    (0.0, 0.0),
+                    (1.0, 60.0),
+                    (13.0, -40.0),
+                    (25.0, 100.0),
+                    (37.0, -100.0),
+                    (49.0, 0.0),
+                ]),
+            ],
+            ..base(
+                "nominal",
+                "smoothed steps over both ranges, exact model, no disturbance",
+                61.0,
+            )
+        },
+        "paper-sim" => Scenario {
+            reference: whole_range,
+            disturbance: [gust(PAPER_SIM_GUST), gust(PAPER_SIM_GUST)],
+            deviation: Deviation::Uniform {
+                fraction: 0.3,
+                seed: 1,
+            },
+            ..base(
+                "paper-sim",
+                "paper Fig. 5-6: simultaneous steps over the whole range, gusts 2 sin(0.5t) + 2 sin(50t) rad/s², ±30 % parameters",
+                61.0,
+            )
+        },
+        "paper-sim-strong" => Scenario {
+            reference: whole_range,
+            disturbance: [gust(10.0), gust(10.0)],
+            deviation: Deviation::Uniform {
+                fraction: 0.3,
+                seed: 1,
+            },
+            ..base(
+                "paper-sim-strong",
+                "paper-sim with the paper's gust amplitude 10 rad/s² (beyond the tail rotor's authority)",
+                61.0,
+            )
+        },
+        "rig" => Scenario {
+            reference: [
+                program(&[
+                    (0.0, 0.0),
+                    (1.0, 20.0),
+                    (13.0, 40.0),
+                    (25.0, 10.0),
+                    (37.0, 30.0),
+                    (49.0, 0.0),
+                ]),
+                program(&[
+                    (0.0, 0.0),
+                    (1.0, 90.0),
+                    (13.0, -90.0),
+                    (25.0, 45.0),
+                    (37.0, -45.0),
+                    (49.0, 0.0),
+                ]),
+            ],
+            deviation: Deviation::Uniform {
+                fraction: 0.1,
+                seed: 2,
+            },
+            coulomb: [5e-4, 5e-4],
+            // 4096-count encoders and 0.02° of noise: a stand-in, the rig's figures are unpublished.
+            sensor: Sensor {
+                quantization: 2.0 * std::f64::consts::PI / 4096.0,
+                noise_std: 0.02 * DEG,
+                seed: 3,
+            },
+            delay: true,
+            ..base(
+                "rig",
+                "stand-in for the paper's experiments (Fig. 7-9): quantisation, noise, Coulomb friction, delay, ±10 % parameters",
+                61.0,
+            )
+        },
+        _ => return None,
+    };
+    Some(sc)
+}

@@ -1,0 +1,172 @@
+//! Tracking and control-effort metrics of a trace, per axis.
+
+use crate::scenario::Program;
+use crate::simulate::Trace;
+
+/// Seconds at the end of each step over which the steady-state error is taken.
+pub const STEADY_WINDOW: f64 = 2.0;
+/// Corner of the high-pass that separates chattering from the command's useful part, Hz.
+pub const CHATTER_CORNER_HZ: f64 = 10.0;
+
+/// Metrics of one axis over a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AxisMetrics {
+    /// ∫|e| dt against the raw reference, rad·s.
+    pub iae: f64,
+    /// ∫e² dt, rad²·s.
+    pub ise: f64,
+    /// ∫t|e| dt, rad·s².
+    pub itae: f64,
+    /// Largest overshoot over the steps, % of the step height.
+    pub overshoot: f64,
+    /// Longest 2 % settling time over the steps, s (the step's length if never settled).
+    pub settling: f64,
+    /// Mean |e| over the last `STEADY_WINDOW` s of each step, worst step, rad.
+    pub sse_mean: f64,
+    /// Max |e| over those windows, rad.
+    pub sse_max: f64,
+    /// Total variation of the command Σ|Δu|, MU.
+    pub total_variation: f64,
+    /// RMS of the command above `CHATTER_CORNER_HZ`, MU.
+    pub chatter_rms: f64,
+    /// Time the command spent saturated, s.
+    pub saturated_time: f64,
+}
+
+/// Per-step figures.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepMetrics {
+    /// Step start, s.
+    pub t0: f64,
+    /// Overshoot, fraction of the step height.
+    pub overshoot: f64,
+    /// 2 % settling time, s.
+    pub settling: f64,
+    /// Mean |e| over the last window, rad.
+    pub sse_mean: f64,
+    /// Max |e| over the last window, rad.
+    pub sse_max: f64,
+}
+
+/// Metrics of each step of `program` on axis `axis` (steps of zero height get overshoot and
+/// settling 0).
+pub fn steps(tr: &Trace, program: &Program, axis: usize, duration: f64) -> Vec<StepMetrics> {
+    let mut out = Vec::new();
+    let st = &program.steps;
+    for k in 0..st.len() {
+        let (t0, to) = st[k];
+        let t1 = st.get(k + 1).map_or(duration, |s| s.0);
+        let from = if k == 0 {
+            tr.q[axis].first().copied().unwrap_or(to)
+        } else {
+            st[k - 1].1
+        };
+        let h = to - from;
+        let mut m = StepMetrics {
+            t0,
+            ..StepMetrics::default()
+        };
+        let mut last_out = t0;
+        let (mut sum, mut cnt) = (0.0, 0usize);
+        for (i, &t) in tr.t.iter().enumerate() {
+            if t < t0 || t >= t1 {
+                continue;
+            }
+            let e = tr.q[axis][i] - to;
+            if h.abs() > 1e-9 {
+                m.overshoot = m.overshoot.max(e * h.signum() / h.abs());
+                if e.abs() > 0.02 * h.abs() {
+                    last_out = t;
+                }
+            }
+            if t >= t1 - STEADY_WINDOW {
+                sum += e.abs();
+                cnt += 1;
+                m.sse_max = m.sse_max.max(e.abs());
+            }
+        }
+        m.settling = if h.abs() > 1e-9 { last_out - t0 } else { 0.0 };
+        m.sse_mean = if cnt > 0 { sum / cnt as f64 } else { 0.0 };
+        out.push(m);
+    }
+    out
+}
+
+/// Metrics of axis `axis` (0 = elevation, 1 = azimuth) of a trace sampled every `dt` s.
+pub fn axis(tr: &Trace, program: &Program, axis: usize, dt: f64, duration: f64) -> AxisMetrics {
+    let mut m = AxisMetrics::default();
+    for i in 0..tr.t.len() {
+        let e = tr.q[axis][i] - tr.r[axis][i];
+        m.iae += e.abs() * dt;
+        m.ise += e * e * dt;
+        m.itae += tr.t[i] * e.abs() * dt;
+        if tr.saturated[axis][i] {
+            m.saturated_time += dt;
+        }
+    }
+    let u = &tr.u[axis];
+    m.total_variation = u.windows(2).map(|w| (w[1] - w[0]).abs()).sum();
+    // First-order low-pass at the corner; the residual is the chattering.
+    let a = (-2.0 * std::f64::consts::PI * CHATTER_CORNER_HZ * dt).exp();
+    let mut lp = u.first().copied().unwrap_or(0.0);
+    let mut acc = 0.0;
+    for &v in u {
+        lp = a * lp + (1.0 - a) * v;
+        acc += (v - lp) * (v - lp);
+    }
+    m.chatter_rms = if u.is_empty() {
+        0.0
+    } else {
+        (acc / u.len() as f64).sqrt()
+    };
+    for s in steps(tr, program, axis, duration) {
+        m.overshoot = m.overshoot.max(100.0 * s.overshoot);
+        m.settling = m.settling.max(s.settling);
+        m.sse_mean = m.sse_mean.max(s.sse_mean);
+        m.sse_max = m.sse_max.max(s.sse_max);
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A hand-made trace: a first-order response q = 1 − e^{−t} to a unit step at t = 0.
+    #[test]
+    fn first_order_response_has_the_textbook_figures() {
+        let dt = 1e-3;
+        let n = 10_000;
+        let mut tr = Trace::default();
+        for k in 0..n {
+            let t = k as f64 * dt;
+            tr.t.push(t);
+            tr.q[0].push(1.0 - (-t).exp());
+            tr.r[0].push(1.0);
+            tr.u[0].push(if k % 2 == 0 { 0.1 } else { -0.1 });
+            tr.saturated[0].push(k < 500);
+        }
+        let prog = Program {
+            steps: vec![(0.0, 1.0)],
+        };
+        // Start the step from q = 0 (the trace's first value).
+        let m = axis(&tr, &prog, 0, dt, 10.0);
+        // IAE = ∫₀¹⁰ e^{−t} = 1 − e^{−10}; ISE = (1 − e^{−20})/2; ITAE = ∫ t e^{−t} ≈ 1 − 11e^{−10}.
+        assert!((m.iae - (1.0 - (-10.0f64).exp())).abs() < 1e-3, "{}", m.iae);
+        assert!((m.ise - 0.5).abs() < 1e-3, "{}", m.ise);
+        assert!(
+            (m.itae - (1.0 - 11.0 * (-10.0f64).exp())).abs() < 1e-3,
+            "{}",
+            m.itae
+        );
+        // 2 % settling of a first-order lag: t = ln 50 = 3.912 s; no overshoot.
+        assert!((m.settling - 50f64.ln()).abs() < 2e-3, "{}", m.settling);
+        assert_eq!(m.overshoot, 0.0);
+        // Last 2 s: e from e^{−8} to e^{−10}.
+        assert!((m.sse_max - (-8.0f64).exp()).abs() < 1e-6);
+        assert!((m.saturated_time - 0.5).abs() < 1e-9);
+        // ±0.1 alternating: Σ|Δu| = 0.2 (n − 1); nearly all of it above 10 Hz.
+        assert!((m.total_variation - 0.2 * (n - 1) as f64).abs() < 1e-9);
+        assert!((m.chatter_rms - 0.1).abs() < 0.01, "{}", m.chatter_rms);
+    }
+}
