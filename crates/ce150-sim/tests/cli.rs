@@ -1,0 +1,89 @@
+//! The command-line tool and the scenario runner, end to end.
+
+use std::process::Command;
+
+use ce150_core::Preset;
+use ce150_sim::{builtin, metrics, simulate};
+
+fn cli(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_ce150-sim"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn the_same_scenario_gives_bit_identical_results() {
+    // rig has seeded noise and seeded parameter draws.
+    let sc = builtin("rig").unwrap();
+    let short = ce150_sim::Scenario {
+        duration: 5.0,
+        ..sc
+    };
+    let (a, b) = (
+        simulate(&short, None).unwrap(),
+        simulate(&short, None).unwrap(),
+    );
+    assert_eq!(a, b);
+    let other = ce150_sim::Scenario {
+        sensor: ce150_sim::scenario::Sensor {
+            seed: 99,
+            ..short.sensor
+        },
+        ..short.clone()
+    };
+    assert_ne!(simulate(&other, None).unwrap().measured[0], a.measured[0]);
+}
+
+#[test]
+fn list_names_every_builtin_and_run_prints_metrics() {
+    let out = cli(&["list"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for n in ce150_sim::builtin::NAMES {
+        assert!(text.contains(n), "{n} missing from list");
+    }
+    let out = cli(&["run", "nominal", "--preset", "dob"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("| dob") && text.contains("elevation") && text.contains("azimuth"));
+}
+
+#[test]
+fn bad_arguments_give_one_clear_line_and_exit_2() {
+    for args in [
+        vec!["run", "no-such-scenario"],
+        vec!["run"],
+        vec!["run", "nominal", "--preset", "nope"],
+        vec!["frobnicate"],
+        vec![],
+    ] {
+        let out = cli(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(err.starts_with("ce150-sim: "), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn on_paper_sim_the_actuator_aware_design_beats_the_paper_preset() {
+    // Measured (paper-sim, README table): elevation IAE 447 vs 1403 °·s, SSE max 2.7° vs 50.6°;
+    // azimuth IAE 1347 vs 1788 °·s.
+    let sc = builtin("paper-sim").unwrap();
+    let m = |p| {
+        let tr = simulate(&sc, Some(p)).unwrap();
+        [0, 1].map(|axis| metrics::axis(&tr, &sc.reference[axis], axis, sc.dt, sc.duration))
+    };
+    let (aa, pa) = (m(Preset::ActuatorAware), m(Preset::Paper));
+    for axis in 0..2 {
+        assert!(aa[axis].iae < pa[axis].iae, "axis {axis}");
+        assert!(aa[axis].sse_max < pa[axis].sse_max, "axis {axis}");
+        assert!(aa[axis].overshoot < pa[axis].overshoot, "axis {axis}");
+    }
+    let deg = std::f64::consts::PI / 180.0;
+    assert!(
+        aa[0].sse_max < 3.5 * deg && aa[1].sse_max < 6.0 * deg,
+        "{aa:?}"
+    );
+}
