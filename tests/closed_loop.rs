@@ -1,5 +1,5 @@
 //! Closed loop on the nominal plant: every preset over a program of smoothed steps spanning
-//! both ranges (tests/common), with bounds measured on this implementation (see each constant).
+//! both ranges (ce150-sim's `nominal`), with bounds measured on this implementation (see each constant).
 //!
 //! Findings these tests pin down (README, "Results"):
 //! - The paper's design (and its α = 1 baseline) limit-cycles in elevation on this model even
@@ -108,11 +108,12 @@ fn pid_baseline() {
     );
     // Elevation: unstable above ~+15° (it rides the upper stop when asked for +20°), and the
     // error stays bounded by the stops.
+    // Step 0 is the initial hold at 0°, step 1 the one to +20°.
     let e = step_metrics(&tr, 0);
     assert!(
-        e[0].sse_mean > 20.0 * DEG,
+        e[1].sse_mean > 20.0 * DEG,
         "PID elevation held +20°: the finding changed {:?}",
-        e[0]
+        e[1]
     );
     assert!(e.iter().all(|m| m.sse_max <= 45.5 * DEG));
 }
