@@ -222,11 +222,10 @@ impl<S: Scalar> Axis<S> {
                 actuator,
             } => {
                 let est = dob.estimate(&s.observer, q);
-                let v_diff = self.diff.step(&mut s.difference, q);
                 let v = if *use_observer_velocity {
                     est.velocity
                 } else {
-                    v_diff
+                    self.diff.step(&mut s.difference, q)
                 };
                 let (sigma, qdd_des) = smc.desired_acceleration(q - rf.q, v - rf.qd, rf.qdd);
                 let acc = qdd_des + est.disturbance;
