@@ -12,7 +12,7 @@
 
 mod common;
 
-use ce150_core::{ClosedLoop, Controller, ControllerConfig, Params, Plant, Preset};
+use ce150_core::{ControllerConfig, Params, Preset};
 use common::*;
 
 #[test]
@@ -63,18 +63,7 @@ fn limit_cycle_amplitude(preset: Preset, motor_scale: f64) -> f64 {
         ..nominal
     };
     let cfg = ControllerConfig::preset(preset, &nominal);
-    let dt = 1e-3;
-    let plant = Plant::<f64>::new(plant_params).unwrap();
-    let lp = ClosedLoop::new(
-        plant,
-        Controller::<f64>::new(&cfg, dt).unwrap(),
-        dt,
-        1,
-        false,
-    )
-    .unwrap();
-    let (u1, u2) = plant_params.trim(0.0);
-    let mut s = lp.start(plant.trimmed_state(0.0, 0.0), [u1, u2]);
+    let (lp, mut s) = hover_loop::<f64>(plant_params, &cfg);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for k in 0..40_000 {
         lp.step(&mut s, [10.0 * DEG, 30.0 * DEG], |q| q, |_| [0.0, 0.0]);
@@ -147,18 +136,8 @@ fn f32_controller_tracks_like_f64() {
     // The same loop with the controller stepping in f32 (plant in f64).
     let nominal = Params::default();
     let cfg = ControllerConfig::preset(Preset::ActuatorAware, &nominal);
-    let dt = 1e-3;
-    let plant = Plant::<f64>::new(nominal).unwrap();
-    let lp = ClosedLoop::new(
-        plant,
-        Controller::<f32>::new(&cfg, dt).unwrap(),
-        dt,
-        1,
-        false,
-    )
-    .unwrap();
-    let (u1, u2) = nominal.trim(0.0);
-    let mut s = lp.start(plant.trimmed_state(0.0, 0.0), [u1, u2]);
+    let (lp, mut s) = hover_loop::<f32>(nominal, &cfg);
+    let dt = lp.dt();
     let mut max_e = [0.0f64; 2];
     for k in 0..30_000 {
         let t = k as f64 * dt;

@@ -9,29 +9,21 @@
 //! Regenerate (after a deliberate change, stated in the commit) with
 //! `CE150_BLESS=1 cargo test --test golden`.
 
-use ce150_core::{ClosedLoop, Controller, ControllerConfig, Params, Plant, Preset};
+mod common;
+
+use ce150_core::{ControllerConfig, Params, Preset};
 
 const PATH: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/tests/data/golden_actuator_aware.csv"
 );
 const TOL: f64 = 1e-9;
-const DEG: f64 = std::f64::consts::PI / 180.0;
+use common::DEG;
 
 fn trajectory() -> Vec<[f64; 7]> {
     let p = Params::default();
     let cfg = ControllerConfig::preset(Preset::ActuatorAware, &p);
-    let plant = Plant::<f64>::new(p).unwrap();
-    let lp = ClosedLoop::new(
-        plant,
-        Controller::<f64>::new(&cfg, 1e-3).unwrap(),
-        1e-3,
-        1,
-        false,
-    )
-    .unwrap();
-    let (u1, u2) = p.trim(0.0);
-    let mut s = lp.start(plant.trimmed_state(0.0, 0.0), [u1, u2]);
+    let (lp, mut s) = common::hover_loop::<f64>(p, &cfg);
     let mut rows = vec![];
     for k in 0..6000 {
         let out = lp.step(

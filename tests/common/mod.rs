@@ -39,3 +39,21 @@ pub fn worst(ms: &[StepMetrics]) -> StepMetrics {
         sse_max: a.sse_max.max(m.sse_max),
     })
 }
+
+/// A 1 kHz loop of `plant_params` (f64) and `cfg` (stepping in `S`), started at rest hovering at
+/// ψ = φ = 0 with the motors at the plant's trim.
+pub fn hover_loop<S: ce150_core::Scalar>(
+    plant_params: ce150_core::Params,
+    cfg: &ce150_core::ControllerConfig,
+) -> (
+    ce150_core::ClosedLoop<f64, S>,
+    ce150_core::LoopState<f64, S>,
+) {
+    let dt = 1e-3;
+    let plant = ce150_core::Plant::<f64>::new(plant_params).unwrap();
+    let ctl = ce150_core::Controller::<S>::new(cfg, dt).unwrap();
+    let lp = ce150_core::ClosedLoop::new(plant, ctl, dt, 1, false).unwrap();
+    let (u1, u2) = plant_params.trim(0.0);
+    let s = lp.start(plant.trimmed_state(0.0, 0.0), [u1, u2]);
+    (lp, s)
+}
