@@ -199,6 +199,12 @@ impl Params {
         "t1", "t2", "k_r", "t_z", "t_p",
     ];
 
+    /// The physical coefficients, in the order of [`Params::PHYSICAL_NAMES`].
+    pub fn physical(&self) -> [f64; 17] {
+        let mut p = *self;
+        p.physical_mut().map(|f| *f)
+    }
+
     fn physical_mut(&mut self) -> [&mut f64; 17] {
         [
             &mut self.a_psi,

@@ -1,8 +1,6 @@
 //! The built-in scenarios.
 
-use ce150_core::Preset;
-
-use crate::scenario::{Deviation, Disturbance, Initial, Program, Scenario, Sensor};
+use crate::scenario::{Deviation, Disturbance, Program, Scenario, Sensor};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -16,31 +14,12 @@ pub const PAPER_SIM_GUST: f64 = 2.0;
 pub const NAMES: [&str; 4] = ["nominal", "paper-sim", "paper-sim-strong", "rig"];
 
 fn program(steps: &[(f64, f64)]) -> Program {
-    Program {
-        steps: steps.iter().map(|&(t, v)| (t, v * DEG)).collect(),
-    }
+    let rad: Vec<(f64, f64)> = steps.iter().map(|&(t, v)| (t, v * DEG)).collect();
+    Program::steps(&rad)
 }
 
 fn base(name: &str, description: &str, duration: f64) -> Scenario {
-    Scenario {
-        name: name.into(),
-        description: description.into(),
-        duration,
-        dt: 1e-3,
-        substeps: 1,
-        initial: Initial::Trimmed { psi: 0.0, phi: 0.0 },
-        reference: [program(&[(0.0, 0.0)]), program(&[(0.0, 0.0)])],
-        preset: Preset::ActuatorAware,
-        disturbance: [vec![], vec![]],
-        deviation: Deviation::None,
-        coulomb: [0.0, 0.0],
-        sensor: Sensor {
-            quantization: 0.0,
-            noise_std: 0.0,
-            seed: 0,
-        },
-        delay: false,
-    }
+    Scenario::new(name, description, duration)
 }
 
 /// The built-in scenario `name`, if there is one.
@@ -93,10 +72,7 @@ pub fn builtin(name: &str) -> Option<Scenario> {
         "paper-sim" => Scenario {
             reference: whole_range,
             disturbance: [gust(PAPER_SIM_GUST), gust(PAPER_SIM_GUST)],
-            deviation: Deviation::Uniform {
-                fraction: 0.3,
-                seed: 1,
-            },
+            deviation: Deviation::uniform(0.3, 1),
             ..base(
                 "paper-sim",
                 "paper Fig. 5-6: simultaneous steps over the whole range, gusts 2 sin(0.5t) + 2 sin(50t) rad/s², ±30 % parameters",
@@ -106,10 +82,7 @@ pub fn builtin(name: &str) -> Option<Scenario> {
         "paper-sim-strong" => Scenario {
             reference: whole_range,
             disturbance: [gust(10.0), gust(10.0)],
-            deviation: Deviation::Uniform {
-                fraction: 0.3,
-                seed: 1,
-            },
+            deviation: Deviation::uniform(0.3, 1),
             ..base(
                 "paper-sim-strong",
                 "paper-sim with the paper's gust amplitude 10 rad/s² (beyond the tail rotor's authority)",
@@ -135,10 +108,7 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                     (49.0, 0.0),
                 ]),
             ],
-            deviation: Deviation::Uniform {
-                fraction: 0.1,
-                seed: 2,
-            },
+            deviation: Deviation::uniform(0.1, 2),
             coulomb: [5e-4, 5e-4],
             // 4096-count encoders and 0.02° of noise: a stand-in, the rig's figures are unpublished.
             sensor: Sensor {

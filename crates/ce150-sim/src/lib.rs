@@ -5,12 +5,18 @@
 #![forbid(unsafe_code)]
 
 pub mod builtin;
+pub mod file;
+pub mod gains;
+pub mod log;
 pub mod metrics;
+pub mod output;
 pub mod report;
 pub mod rng;
 pub mod scenario;
 pub mod simulate;
+pub mod sweep;
+pub mod validate;
 
 pub use builtin::builtin;
 pub use scenario::Scenario;
-pub use simulate::{Trace, simulate};
+pub use simulate::{SimError, Trace, simulate};

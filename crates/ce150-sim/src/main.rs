@@ -1,92 +1,454 @@
-//! `ce150-sim`: run the built-in scenarios and compare the controller presets.
+//! `ce150-sim`: run scenarios (built-in or TOML), compare the controller presets, sweep over
+//! parameter draws, and write MCAP logs.
 
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
 
-use ce150_core::Preset;
-use ce150_sim::{builtin, metrics, report, simulate};
+use ce150_core::{Params, Preset};
+use ce150_sim::log::{LogContext, LogError};
+use ce150_sim::sweep::{SweepConfig, SweepResult};
+use ce150_sim::{Scenario, SimError, metrics, output, report};
 
 const USAGE: &str = "usage:
-  ce150-sim list                             list the built-in scenarios
-  ce150-sim run SCENARIO [--preset NAME]     run one scenario and print its metrics
-  ce150-sim compare SCENARIO                 run every preset on a scenario, one table
+  ce150-sim list
+      list the built-in scenarios
+  ce150-sim run SCENARIO [--preset NAME] [--out FILE.mcap] [--no-log] [--force]
+      run a scenario, print its metrics and write an MCAP log
+      (default log: runs/SCENARIO-PRESET.mcap, never overwriting)
+  ce150-sim compare SCENARIO [--csv FILE] [--md FILE] [--force]
+      run every preset on a scenario and print one table
+  ce150-sim sweep SCENARIO [-n N] [--uncertainty F] [--seed S] [--preset NAME]
+                  [--threads T] [--csv FILE] [--force]
+      Monte Carlo over uniform ±F parameter draws (default N = 100, F = 0.3, S = 0)
+SCENARIO is a built-in name or a path to a .toml scenario file (see scenarios/example.toml).
 presets: paper, dob, pid, actuator-aware";
 
+/// Set by SIGINT/SIGTERM; every long loop checks it.
+static CANCEL: AtomicBool = AtomicBool::new(false);
+
+enum Failure {
+    /// Bad arguments or input: exit 2.
+    Usage(String),
+    /// Could not finish (I/O): exit 1.
+    Runtime(String),
+    /// Interrupted: exit 130.
+    Cancelled(String),
+}
+
+use Failure::{Cancelled, Runtime, Usage};
+
 fn main() -> ExitCode {
+    let _ = ctrlc::set_handler(|| CANCEL.store(true, Ordering::SeqCst));
     let args: Vec<String> = std::env::args().skip(1).collect();
     match run(&args) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(msg) => {
+        Err(Usage(msg)) => {
             eprintln!("ce150-sim: {msg}");
             ExitCode::from(2)
+        }
+        Err(Runtime(msg)) => {
+            eprintln!("ce150-sim: {msg}");
+            ExitCode::from(1)
+        }
+        Err(Cancelled(msg)) => {
+            eprintln!("ce150-sim: {msg}");
+            ExitCode::from(130)
         }
     }
 }
 
-fn scenario(name: Option<&String>) -> Result<ce150_sim::Scenario, String> {
-    let name = name.ok_or_else(|| format!("missing scenario name\n{USAGE}"))?;
-    builtin(name).ok_or_else(|| {
-        format!(
-            "unknown scenario `{name}` (built-in: {})",
-            ce150_sim::builtin::NAMES.join(", ")
-        )
-    })
-}
-
-fn rows_for(sc: &ce150_sim::Scenario, preset: Preset) -> Result<Vec<[String; 12]>, String> {
-    let tr = simulate(sc, Some(preset)).map_err(|e| format!("preset `{}`: {e}", preset.name()))?;
-    Ok((0..2)
-        .map(|axis| {
-            let m = metrics::axis(&tr, &sc.reference[axis], axis, sc.dt, sc.duration);
-            report::row(preset.name(), ["elevation", "azimuth"][axis], &m)
-        })
-        .collect())
-}
-
-fn run(args: &[String]) -> Result<(), String> {
-    match args.first().map(String::as_str) {
-        Some("list") => {
+fn run(args: &[String]) -> Result<(), Failure> {
+    let (cmd, rest) = match args.split_first() {
+        Some((c, r)) => (c.as_str(), r),
+        None => return Err(Usage(format!("missing command\n{USAGE}"))),
+    };
+    match cmd {
+        "list" => {
+            if let Some(a) = rest.first() {
+                return Err(Usage(format!("unexpected argument `{a}`")));
+            }
             for name in ce150_sim::builtin::NAMES {
-                let sc = builtin(name).expect("listed scenarios exist");
+                let sc = ce150_sim::builtin(name).expect("listed scenarios exist");
                 println!("{name:18} {}", sc.description);
             }
             Ok(())
         }
-        Some("run") => {
-            let sc = scenario(args.get(1))?;
-            let mut preset = sc.preset;
-            let mut rest = args[2..].iter();
-            while let Some(a) = rest.next() {
-                match a.as_str() {
-                    "--preset" => {
-                        let n = rest.next().ok_or("--preset needs a name")?;
-                        preset =
-                            Preset::from_name(n).ok_or_else(|| format!("unknown preset `{n}`"))?;
-                    }
-                    other => return Err(format!("unexpected argument `{other}`\n{USAGE}")),
-                }
-            }
-            println!("scenario {}: {}", sc.name, sc.description);
-            print!("{}", report::markdown(&rows_for(&sc, preset)?));
-            Ok(())
-        }
-        Some("compare") => {
-            let sc = scenario(args.get(1))?;
-            if args.len() > 2 {
-                return Err(format!("unexpected argument `{}`\n{USAGE}", args[2]));
-            }
-            println!("scenario {}: {}", sc.name, sc.description);
-            let mut rows = Vec::new();
-            for p in Preset::ALL {
-                rows.extend(rows_for(&sc, p)?);
-            }
-            print!("{}", report::markdown(&rows));
-            Ok(())
-        }
-        Some("-h" | "--help" | "help") => {
+        "run" => cmd_run(&Opts::parse(
+            rest,
+            &["--preset", "--out"],
+            &["--no-log", "--force"],
+        )?),
+        "compare" => cmd_compare(&Opts::parse(rest, &["--csv", "--md"], &["--force"])?),
+        "sweep" => cmd_sweep(&Opts::parse(
+            rest,
+            &[
+                "-n",
+                "--uncertainty",
+                "--seed",
+                "--preset",
+                "--threads",
+                "--csv",
+            ],
+            &["--force"],
+        )?),
+        "-h" | "--help" | "help" => {
             println!("{USAGE}");
             Ok(())
         }
-        Some(other) => Err(format!("unknown command `{other}`\n{USAGE}")),
-        None => Err(format!("missing command\n{USAGE}")),
+        other => Err(Usage(format!("unknown command `{other}`\n{USAGE}"))),
     }
+}
+
+/// A command's arguments: one positional (the scenario) and options.
+struct Opts {
+    scenario: String,
+    values: Vec<(String, String)>,
+    flags: Vec<String>,
+}
+
+impl Opts {
+    fn parse(args: &[String], with_value: &[&str], flags: &[&str]) -> Result<Self, Failure> {
+        let mut o = Opts {
+            scenario: String::new(),
+            values: vec![],
+            flags: vec![],
+        };
+        let mut it = args.iter();
+        while let Some(a) = it.next() {
+            if with_value.contains(&a.as_str()) {
+                let v = it
+                    .next()
+                    .ok_or_else(|| Usage(format!("{a} needs a value")))?;
+                o.values.push((a.clone(), v.clone()));
+            } else if flags.contains(&a.as_str()) {
+                o.flags.push(a.clone());
+            } else if a.starts_with('-') {
+                return Err(Usage(format!("unexpected option `{a}`\n{USAGE}")));
+            } else if o.scenario.is_empty() {
+                o.scenario = a.clone();
+            } else {
+                return Err(Usage(format!("unexpected argument `{a}`\n{USAGE}")));
+            }
+        }
+        if o.scenario.is_empty() {
+            return Err(Usage(format!("missing scenario\n{USAGE}")));
+        }
+        Ok(o)
+    }
+
+    fn value(&self, name: &str) -> Option<&str> {
+        self.values
+            .iter()
+            .rev()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
+    }
+
+    fn flag(&self, name: &str) -> bool {
+        self.flags.iter().any(|f| f == name)
+    }
+
+    fn parsed<T: std::str::FromStr>(
+        &self,
+        name: &str,
+        default: T,
+        what: &str,
+    ) -> Result<T, Failure> {
+        match self.value(name) {
+            None => Ok(default),
+            Some(v) => v
+                .parse()
+                .map_err(|_| Usage(format!("{name} needs {what} (got `{v}`)"))),
+        }
+    }
+
+    fn preset(&self) -> Result<Option<Preset>, Failure> {
+        self.value("--preset")
+            .map(|n| Preset::from_name(n).ok_or_else(|| Usage(format!("unknown preset `{n}`"))))
+            .transpose()
+    }
+
+    fn scenario(&self) -> Result<Scenario, Failure> {
+        let s = &self.scenario;
+        if let Some(sc) = ce150_sim::builtin(s) {
+            return Ok(sc);
+        }
+        let p = Path::new(s);
+        if s.ends_with(".toml") || p.exists() || s.contains(std::path::MAIN_SEPARATOR) {
+            return ce150_sim::file::load(p).map_err(|e| Usage(e.to_string()));
+        }
+        Err(Usage(format!(
+            "unknown scenario `{s}` (built-in: {}; or a path to a .toml file)",
+            ce150_sim::builtin::NAMES.join(", ")
+        )))
+    }
+}
+
+fn sim_failure(e: SimError) -> Failure {
+    match e {
+        SimError::Cancelled(_) => Cancelled("interrupted; nothing written".into()),
+        e => Usage(e.to_string()),
+    }
+}
+
+fn run_metrics(
+    sc: &Scenario,
+    preset: Option<Preset>,
+) -> Result<(ce150_sim::Trace, [metrics::AxisMetrics; 2]), Failure> {
+    let cfg = ce150_sim::simulate::controller_config(sc, preset).map_err(sim_failure)?;
+    let tr = ce150_sim::simulate::simulate_with(sc, &Params::default(), &cfg, Some(&CANCEL))
+        .map_err(sim_failure)?;
+    let m = [0, 1].map(|a| metrics::axis(&tr, &sc.reference[a], a, sc.dt, sc.duration));
+    Ok((tr, m))
+}
+
+/// Fails if `path` exists and `force` is not given, before any work is done.
+fn refuse_existing(path: Option<&Path>, force: bool) -> Result<(), Failure> {
+    match path {
+        Some(p) if !force && p.symlink_metadata().is_ok() => Err(Usage(format!(
+            "{} exists; not overwritten (pass --force to replace it)",
+            p.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+fn cmd_run(o: &Opts) -> Result<(), Failure> {
+    let sc = o.scenario()?;
+    let preset = o.preset()?.unwrap_or(sc.preset);
+    let force = o.flag("--force");
+    if o.flag("--no-log") && o.value("--out").is_some() {
+        return Err(Usage("--out and --no-log exclude each other".into()));
+    }
+    let out: Option<PathBuf> = if o.flag("--no-log") {
+        None
+    } else if let Some(p) = o.value("--out") {
+        Some(PathBuf::from(p))
+    } else {
+        let dir = Path::new("runs");
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Runtime(format!("cannot create {}: {e}", dir.display())))?;
+        Some(output::unused_path(
+            dir,
+            &format!("{}-{}", sc.name, preset.name()),
+            "mcap",
+        ))
+    };
+    // Refuse before the run, not after it.
+    refuse_existing(out.as_deref(), force)?;
+    let (tr, m) = run_metrics(&sc, Some(preset))?;
+    println!("scenario {}: {}", sc.name, sc.description);
+    print!("{}", report::markdown(&report::rows(preset.name(), &m)));
+    if let Some(p) = out {
+        let nominal = Params::default();
+        let plant = sc.plant_params(&nominal);
+        let ctx = LogContext {
+            scenario: &sc,
+            preset,
+            nominal: &nominal,
+            plant: &plant,
+            metrics: &m,
+        };
+        match ce150_sim::log::write_log(&p, force, &tr, &ctx, Some(&CANCEL)) {
+            Ok(p) => println!("log: {} ({} samples)", p.display(), tr.len()),
+            Err(LogError::Cancelled) => {
+                return Err(Cancelled("interrupted; no log written".into()));
+            }
+            Err(e) => return Err(Runtime(e.to_string())),
+        }
+    }
+    Ok(())
+}
+
+fn cmd_compare(o: &Opts) -> Result<(), Failure> {
+    let sc = o.scenario()?;
+    let force = o.flag("--force");
+    for f in ["--csv", "--md"] {
+        refuse_existing(o.value(f).map(Path::new), force)?;
+    }
+    let mut rows = Vec::new();
+    for p in Preset::ALL {
+        let (_, m) = run_metrics(&sc, Some(p)).map_err(|e| match e {
+            Usage(msg) => Usage(format!("preset `{}`: {msg}", p.name())),
+            e => e,
+        })?;
+        rows.extend(report::rows(p.name(), &m));
+    }
+    let md = report::markdown(&rows);
+    println!("scenario {}: {}", sc.name, sc.description);
+    print!("{md}");
+    let write = |flag: &str, text: String| -> Result<(), Failure> {
+        if let Some(p) = o.value(flag) {
+            let p = output::write_file(Path::new(p), text.as_bytes(), force)
+                .map_err(|e| Runtime(e.to_string()))?;
+            println!("table: {}", p.display());
+        }
+        Ok(())
+    };
+    write("--csv", report::csv(&rows))?;
+    write(
+        "--md",
+        format!("scenario {}: {}\n\n{md}", sc.name, sc.description),
+    )?;
+    Ok(())
+}
+
+fn cmd_sweep(o: &Opts) -> Result<(), Failure> {
+    let sc = o.scenario()?;
+    let cfg = SweepConfig {
+        n: o.parsed("-n", 100usize, "a count")?,
+        uncertainty: o.parsed("--uncertainty", 0.3f64, "a fraction such as 0.3")?,
+        seed: o.parsed("--seed", 0u64, "a non-negative integer")?,
+        preset: o.preset()?,
+        threads: o.parsed("--threads", 0usize, "a count")?,
+    };
+    if cfg.n == 0 {
+        return Err(Usage("-n must be at least 1".into()));
+    }
+    if !(0.0..=0.9).contains(&cfg.uncertainty) {
+        return Err(Usage(format!(
+            "--uncertainty must be in [0, 0.9] (got {})",
+            cfg.uncertainty
+        )));
+    }
+    let force = o.flag("--force");
+    refuse_existing(o.value("--csv").map(Path::new), force)?;
+    // The scenario itself must be runnable before hundreds of copies are.
+    sc.validate(&Params::default())
+        .map_err(|e| Usage(e.to_string()))?;
+    let done = AtomicUsize::new(0);
+    let start = Instant::now();
+    let finished = AtomicBool::new(false);
+    let result = std::thread::scope(|s| {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            s.spawn(|| {
+                while !finished.load(Ordering::Relaxed) {
+                    progress(done.load(Ordering::Relaxed), cfg.n, start.elapsed());
+                    std::thread::sleep(Duration::from_millis(100));
+                }
+                progress(done.load(Ordering::Relaxed), cfg.n, start.elapsed());
+                eprintln!();
+            })
+        });
+        let r = ce150_sim::sweep::sweep(&sc, &cfg, &done, Some(&CANCEL));
+        finished.store(true, Ordering::Relaxed);
+        if let Some(b) = bar {
+            let _ = b.join();
+        }
+        r
+    });
+    let preset = cfg.preset.unwrap_or(sc.preset);
+    println!(
+        "sweep {} with {}: {} of {} draws, ±{} % parameters, seed {}, {:.2} s",
+        sc.name,
+        preset.name(),
+        result.draws.len(),
+        result.requested,
+        cfg.uncertainty * 100.0,
+        cfg.seed,
+        start.elapsed().as_secs_f64()
+    );
+    print_sweep(&result);
+    if let Some(p) = o.value("--csv") {
+        let p = output::write_file(Path::new(p), sweep_csv(&result).as_bytes(), force)
+            .map_err(|e| Runtime(e.to_string()))?;
+        println!("draws: {}", p.display());
+    }
+    if result.cancelled {
+        return Err(Cancelled(format!(
+            "interrupted after {} of {} draws (results above are for those)",
+            result.draws.len(),
+            result.requested
+        )));
+    }
+    Ok(())
+}
+
+fn progress(done: usize, n: usize, elapsed: Duration) {
+    const W: usize = 30;
+    let filled = (done * W).checked_div(n).unwrap_or(0);
+    let eta = if done > 0 {
+        elapsed.as_secs_f64() * (n - done.min(n)) as f64 / done as f64
+    } else {
+        f64::NAN
+    };
+    eprint!(
+        "\r[{}{}] {done}/{n} draws, {:.1} s, eta {:.1} s   ",
+        "#".repeat(filled),
+        " ".repeat(W - filled),
+        elapsed.as_secs_f64(),
+        eta
+    );
+}
+
+fn print_sweep(r: &SweepResult) {
+    print!("{}", report::sweep_markdown(r));
+    let failures: Vec<_> = r.failures().collect();
+    println!("failed draws: {}", failures.len());
+    for d in failures.iter().take(10) {
+        println!(
+            "  draw {} (seed {}): {}",
+            d.index,
+            d.seed,
+            d.outcome.as_ref().err().map_or("", String::as_str)
+        );
+    }
+    if let Some(w) = r.worst() {
+        let m = w.outcome.as_ref().expect("worst is a success");
+        println!(
+            "worst draw (largest IAE ψ + φ): {} (seed {}), IAE {:.3} + {:.3} °s; its deviations:",
+            w.index,
+            w.seed,
+            m[0].iae.to_degrees(),
+            m[1].iae.to_degrees()
+        );
+        let cells: Vec<String> = Params::PHYSICAL_NAMES
+            .iter()
+            .zip(w.relative)
+            .map(|(n, r)| format!("{n} {:+.1} %", 100.0 * r))
+            .collect();
+        for chunk in cells.chunks(6) {
+            println!("  {}", chunk.join(", "));
+        }
+    }
+}
+
+fn sweep_csv(r: &SweepResult) -> String {
+    let mut header = vec!["draw".to_string(), "seed".into(), "status".into()];
+    header.extend(Params::PHYSICAL_NAMES.iter().map(|n| format!("rel_{n}")));
+    for axis in ["psi", "phi"] {
+        header.extend(
+            ce150_sim::log::METRIC_NAMES
+                .iter()
+                .map(|n| format!("{axis}_{n}")),
+        );
+    }
+    let mut out = header.join(",");
+    out.push('\n');
+    for d in &r.draws {
+        let mut cells = vec![d.index.to_string(), d.seed.to_string()];
+        match &d.outcome {
+            Ok(_) => cells.push("ok".into()),
+            Err(e) => cells.push(format!("\"{}\"", e.replace('"', "'"))),
+        }
+        cells.extend(d.relative.iter().map(|v| format!("{v:?}")));
+        match &d.outcome {
+            Ok(m) => {
+                for a in m {
+                    cells.extend(
+                        ce150_sim::log::metric_values(a)
+                            .iter()
+                            .map(|v| format!("{v:?}")),
+                    );
+                }
+            }
+            Err(_) => cells.extend(std::iter::repeat_n(String::new(), 20)),
+        }
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    out
 }

@@ -48,19 +48,15 @@ pub struct StepMetrics {
     pub sse_max: f64,
 }
 
-/// Metrics of each step of `program` on axis `axis` (steps of zero height get overshoot and
-/// settling 0).
+/// Metrics of each hold of `program` on axis `axis` (holds of zero height get overshoot and
+/// settling 0; the first hold steps from the trace's first value).
 pub fn steps(tr: &Trace, program: &Program, axis: usize, duration: f64) -> Vec<StepMetrics> {
     let mut out = Vec::new();
-    let st = &program.steps;
-    for k in 0..st.len() {
-        let (t0, to) = st[k];
-        let t1 = st.get(k + 1).map_or(duration, |s| s.0);
-        let from = if k == 0 {
-            tr.q[axis].first().copied().unwrap_or(to)
-        } else {
-            st[k - 1].1
-        };
+    for st in program.holds(duration) {
+        let (t0, t1, to) = (st.t0, st.t1, st.to);
+        let from = st
+            .from
+            .unwrap_or_else(|| tr.q[axis].first().copied().unwrap_or(to));
         let h = to - from;
         let mut m = StepMetrics {
             t0,
@@ -146,9 +142,7 @@ mod tests {
             tr.u[0].push(if k % 2 == 0 { 0.1 } else { -0.1 });
             tr.saturated[0].push(k < 500);
         }
-        let prog = Program {
-            steps: vec![(0.0, 1.0)],
-        };
+        let prog = Program::steps(&[(0.0, 1.0)]);
         // Start the step from q = 0 (the trace's first value).
         let m = axis(&tr, &prog, 0, dt, 10.0);
         // IAE = ∫₀¹⁰ e^{−t} = 1 − e^{−10}; ISE = (1 − e^{−20})/2; ITAE = ∫ t e^{−t} ≈ 1 − 11e^{−10}.

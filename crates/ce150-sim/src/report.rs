@@ -70,3 +70,70 @@ pub fn markdown(rows: &[[String; 12]]) -> String {
     }
     out
 }
+
+fn csv_cell(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// A CSV table with a header line, the same columns as [`markdown`].
+pub fn csv(rows: &[[String; 12]]) -> String {
+    csv_with(&HEADER.map(String::from), rows)
+}
+
+/// A CSV table of any width.
+pub fn csv_with<const N: usize>(header: &[String; N], rows: &[[String; N]]) -> String {
+    let mut out = String::new();
+    for r in std::iter::once(header).chain(rows) {
+        let cells: Vec<String> = r.iter().map(|c| csv_cell(c)).collect();
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// The metrics of a run as `[preset, axis, …]` rows (one per axis).
+pub fn rows(preset: &str, m: &[AxisMetrics; 2]) -> Vec<[String; 12]> {
+    vec![
+        row(preset, "elevation", &m[0]),
+        row(preset, "azimuth", &m[1]),
+    ]
+}
+
+/// Selects one metric of an axis.
+type Pick = fn(&AxisMetrics) -> f64;
+
+/// A sweep's distributions, one line per axis and metric, in the units of [`HEADER`].
+pub fn sweep_markdown(r: &crate::sweep::SweepResult) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "| axis | metric | median | p95 | worst |");
+    let _ = writeln!(out, "| --- | --- | --- | --- | --- |");
+    let picks: [(&str, f64, Pick); 10] = [
+        ("IAE [°s]", DEG, |m| m.iae),
+        ("ISE [°²s]", DEG * DEG, |m| m.ise),
+        ("ITAE [°s²]", DEG, |m| m.itae),
+        ("OS [%]", 1.0, |m| m.overshoot),
+        ("Ts2% [s]", 1.0, |m| m.settling),
+        ("SSE mean [°]", DEG, |m| m.sse_mean),
+        ("SSE max [°]", DEG, |m| m.sse_max),
+        ("TV [MU]", 1.0, |m| m.total_variation),
+        ("chatter [MU]", 1.0, |m| m.chatter_rms),
+        ("sat [s]", 1.0, |m| m.saturated_time),
+    ];
+    for (axis, name) in ["elevation", "azimuth"].iter().enumerate() {
+        for (label, scale, pick) in picks {
+            let d = r.distribution(axis, pick);
+            let _ = writeln!(
+                out,
+                "| {name} | {label} | {:.4} | {:.4} | {:.4} |",
+                d.median / scale,
+                d.p95 / scale,
+                d.worst / scale
+            );
+        }
+    }
+    out
+}

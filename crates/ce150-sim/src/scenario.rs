@@ -1,7 +1,11 @@
 //! What a scenario is: duration and rates, initial state, references, controller, disturbances,
-//! plant deviations and the sensor model.
+//! plant deviations and the sensor model. Built-in scenarios are made in code ([`crate::builtin`]),
+//! others are read from TOML ([`crate::file`]); both end up as this one type.
 
-use ce150_core::Preset;
+use ce150_core::{Params, Preset};
+
+use crate::gains::Gains;
+use crate::rng::Rng;
 
 /// Where the run starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,29 +24,150 @@ pub enum Initial {
     },
 }
 
-/// A reference program for one axis: each `(t, value)` holds from time `t` (s) on, value in rad.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Program {
-    /// Breakpoints, sorted by time; before the first, its value holds.
-    pub steps: Vec<(f64, f64)>,
+/// One piece of a reference program, starting at `at` (s) and lasting until the next one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Segment {
+    /// Jump to `value` (rad) and hold it: a step.
+    Hold {
+        /// Start, s.
+        at: f64,
+        /// Level, rad.
+        value: f64,
+    },
+    /// Move linearly from the level reached so far to `to` (rad) in `duration` (s), then hold.
+    Ramp {
+        /// Start, s.
+        at: f64,
+        /// Time to reach `to`, s.
+        duration: f64,
+        /// End level, rad.
+        to: f64,
+    },
+    /// Oscillate about the level reached so far: `level + amplitude·sin(2π·frequency·(t − at))`.
+    Sine {
+        /// Start, s.
+        at: f64,
+        /// Amplitude, rad.
+        amplitude: f64,
+        /// Frequency, Hz.
+        frequency: f64,
+    },
 }
 
-impl Program {
-    /// The raw reference at time `t`.
-    pub fn at(&self, t: f64) -> f64 {
-        let mut v = self.steps.first().map_or(0.0, |s| s.1);
-        for &(ts, val) in &self.steps {
-            if t >= ts {
-                v = val;
-            } else {
-                break;
-            }
+impl Segment {
+    /// Start time, s.
+    pub fn start(&self) -> f64 {
+        match *self {
+            Self::Hold { at, .. } | Self::Ramp { at, .. } | Self::Sine { at, .. } => at,
         }
-        v
+    }
+
+    /// Value at `t ≥ start` given the level `level` the program had reached before it.
+    fn value(&self, level: f64, t: f64) -> f64 {
+        match *self {
+            Self::Hold { value, .. } => value,
+            Self::Ramp { at, duration, to } => {
+                let s = ((t - at) / duration).clamp(0.0, 1.0);
+                level + (to - level) * s
+            }
+            Self::Sine {
+                at,
+                amplitude,
+                frequency,
+            } => level + amplitude * (2.0 * std::f64::consts::PI * frequency * (t - at)).sin(),
+        }
+    }
+
+    /// The level the segment leaves for the next one.
+    fn end_level(&self, level: f64) -> f64 {
+        match *self {
+            Self::Hold { value, .. } => value,
+            Self::Ramp { to, .. } => to,
+            Self::Sine { .. } => level,
+        }
     }
 }
 
-/// One additive disturbance term on one axis, in rad/s².
+/// A reference program for one axis: segments sorted by start time. Before the first segment
+/// the program sits at the first segment's starting level (a hold's value, otherwise 0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Program {
+    /// Segments, sorted by start time.
+    pub segments: Vec<Segment>,
+}
+
+/// One step of a program, for the per-step metrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    /// Start, s.
+    pub t0: f64,
+    /// End (the next segment's start or the run's end), s.
+    pub t1: f64,
+    /// Level before the step (`None` for the first segment: the run's initial value), rad.
+    pub from: Option<f64>,
+    /// Level held, rad.
+    pub to: f64,
+}
+
+impl Program {
+    /// A program of steps: each `(t, value)` holds from time `t` (s) on, value in rad.
+    pub fn steps(steps: &[(f64, f64)]) -> Self {
+        Self {
+            segments: steps
+                .iter()
+                .map(|&(at, value)| Segment::Hold { at, value })
+                .collect(),
+        }
+    }
+
+    /// A constant.
+    pub fn constant(value: f64) -> Self {
+        Self::steps(&[(0.0, value)])
+    }
+
+    fn initial_level(&self) -> f64 {
+        match self.segments.first() {
+            Some(Segment::Hold { value, .. }) => *value,
+            _ => 0.0,
+        }
+    }
+
+    /// The raw reference at time `t`, rad.
+    pub fn at(&self, t: f64) -> f64 {
+        let mut level = self.initial_level();
+        let mut v = level;
+        for s in &self.segments {
+            if t < s.start() {
+                break;
+            }
+            v = s.value(level, t);
+            level = s.end_level(level);
+        }
+        v
+    }
+
+    /// The holds of the program with their extent, for overshoot and settling metrics; ramps
+    /// and sines count only in the integral metrics.
+    pub fn holds(&self, duration: f64) -> Vec<Step> {
+        let mut out = Vec::new();
+        let mut level = self.initial_level();
+        for (k, s) in self.segments.iter().enumerate() {
+            let t1 = self.segments.get(k + 1).map_or(duration, Segment::start);
+            if let Segment::Hold { at, value } = *s {
+                out.push(Step {
+                    t0: at,
+                    t1,
+                    from: (k > 0).then_some(level),
+                    to: value,
+                });
+            }
+            level = s.end_level(level);
+        }
+        out
+    }
+}
+
+/// One additive disturbance term on one axis, in rad/s² (torque divided by a_ψ).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Disturbance {
     /// The paper's wind gust `low·sin(0.5 t) + high·sin(50 t)`.
@@ -61,10 +186,82 @@ pub enum Disturbance {
         /// Size, rad/s².
         value: f64,
     },
+    /// First-order filtered white noise (an Ornstein–Uhlenbeck process): stationary standard
+    /// deviation `std`, corner `bandwidth`, drawn at the controller's rate from `seed` and
+    /// interpolated linearly in between so the integrator sees a continuous signal.
+    Noise {
+        /// Stationary standard deviation, rad/s².
+        std: f64,
+        /// Corner frequency, rad/s.
+        bandwidth: f64,
+        /// Seed of the draw.
+        seed: u64,
+    },
+}
+
+/// A scenario's disturbances made ready to evaluate: the noise terms drawn once.
+#[derive(Clone, Debug)]
+pub struct DisturbanceSignal {
+    terms: [Vec<Disturbance>; 2],
+    noise: [Vec<f64>; 2],
+    dt: f64,
+}
+
+impl DisturbanceSignal {
+    /// Draws the noise of `sc` for its whole duration.
+    pub fn new(sc: &Scenario) -> Self {
+        let n = sc.samples() + 2;
+        let noise = std::array::from_fn(|axis| {
+            let mut sum = vec![0.0; 0];
+            for d in &sc.disturbance[axis] {
+                if let Disturbance::Noise {
+                    std,
+                    bandwidth,
+                    seed,
+                } = *d
+                {
+                    if sum.is_empty() {
+                        sum = vec![0.0; n];
+                    }
+                    // Exact discretisation of dx = −ω x dt + σ√(2ω) dW, started stationary.
+                    let a = (-bandwidth * sc.dt).exp();
+                    let b = std * (1.0 - a * a).sqrt();
+                    let mut rng = Rng::new(seed);
+                    let mut x = std * rng.normal();
+                    for s in &mut sum {
+                        *s += x;
+                        x = a * x + b * rng.normal();
+                    }
+                }
+            }
+            sum
+        });
+        Self {
+            terms: sc.disturbance.clone(),
+            noise,
+            dt: sc.dt,
+        }
+    }
+
+    /// Total disturbance (d_ψ, d_φ) at time `t`, rad/s².
+    pub fn at(&self, t: f64) -> [f64; 2] {
+        std::array::from_fn(|axis| {
+            let mut d: f64 = self.terms[axis].iter().map(|d| d.at(t)).sum();
+            let w = &self.noise[axis];
+            if !w.is_empty() {
+                let x = (t / self.dt).max(0.0);
+                let k = (x as usize).min(w.len() - 2);
+                let f = (x - k as f64).clamp(0.0, 1.0);
+                d += w[k] + f * (w[k + 1] - w[k]);
+            }
+            d
+        })
+    }
 }
 
 impl Disturbance {
-    /// Value at time `t`, rad/s².
+    /// Value at time `t` of the deterministic terms, rad/s² (noise: 0, see
+    /// [`DisturbanceSignal`]).
     pub fn at(&self, t: f64) -> f64 {
         match *self {
             Self::Gust { low, high } => low * (0.5 * t).sin() + high * (50.0 * t).sin(),
@@ -76,22 +273,57 @@ impl Disturbance {
                     0.0
                 }
             }
+            Self::Noise { .. } => 0.0,
         }
     }
 }
 
-/// How the plant's parameters differ from the controller's nominal ones.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Deviation {
-    /// The plant is the nominal model.
-    None,
-    /// Every physical coefficient scaled by an independent draw from U(1 − f, 1 + f).
-    Uniform {
-        /// Fraction f, e.g. 0.3 for ±30 %.
-        fraction: f64,
-        /// Seed of the draw.
-        seed: u64,
-    },
+/// How the plant's parameters differ from the controller's nominal ones: an optional uniform
+/// draw for every physical coefficient, then per-parameter relative deviations on top (a named
+/// parameter's deviation replaces its draw).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Deviation {
+    /// Every physical coefficient scaled by an independent draw from U(1 − f, 1 + f); 0 = none.
+    pub uniform: f64,
+    /// Seed of the draw.
+    pub seed: u64,
+    /// Relative deviations by parameter, in the order of [`Params::PHYSICAL_NAMES`]
+    /// (0.1 = +10 %).
+    pub relative: [Option<f64>; 17],
+}
+
+impl Deviation {
+    /// No deviation: the plant is the nominal model.
+    pub const NONE: Self = Self {
+        uniform: 0.0,
+        seed: 0,
+        relative: [None; 17],
+    };
+
+    /// A uniform ±`fraction` draw with `seed`.
+    pub fn uniform(fraction: f64, seed: u64) -> Self {
+        Self {
+            uniform: fraction,
+            seed,
+            ..Self::NONE
+        }
+    }
+
+    /// The relative deviations this gives, in the order of [`Params::PHYSICAL_NAMES`].
+    pub fn relative_deviations(&self) -> [f64; 17] {
+        let mut rng = Rng::new(self.seed);
+        let f = self.uniform;
+        std::array::from_fn(|i| {
+            // Always draw, so naming one parameter does not shift the others' draws.
+            let drawn = if f > 0.0 { rng.range(-f, f) } else { 0.0 };
+            self.relative[i].unwrap_or(drawn)
+        })
+    }
+
+    /// `nominal` with these deviations applied.
+    pub fn apply(&self, nominal: &Params) -> Params {
+        nominal.scaled(&self.relative_deviations())
+    }
 }
 
 /// The sensor model: quantisation then additive Gaussian noise, per axis.
@@ -105,6 +337,15 @@ pub struct Sensor {
     pub seed: u64,
 }
 
+impl Sensor {
+    /// A perfect sensor.
+    pub const PERFECT: Self = Self {
+        quantization: 0.0,
+        noise_std: 0.0,
+        seed: 0,
+    };
+}
+
 /// A complete scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
@@ -116,7 +357,7 @@ pub struct Scenario {
     pub duration: f64,
     /// Controller sample time, s (default 1 ms).
     pub dt: f64,
-    /// Plant RK4 steps per controller sample.
+    /// Plant RK4 steps per controller sample (the plant's step is `dt / substeps`).
     pub substeps: u32,
     /// Initial state.
     pub initial: Initial,
@@ -124,6 +365,9 @@ pub struct Scenario {
     pub reference: [Program; 2],
     /// Controller preset.
     pub preset: Preset,
+    /// Gain overrides on the preset (elevation, azimuth); applied only when the scenario runs
+    /// with its own preset.
+    pub gains: [Gains; 2],
     /// Disturbances (elevation, azimuth), summed per axis.
     pub disturbance: [Vec<Disturbance>; 2],
     /// Plant parameter deviations.
@@ -136,17 +380,140 @@ pub struct Scenario {
     pub delay: bool,
 }
 
+/// Most controller samples a scenario may ask for (33 min at 1 kHz): a trace of this many
+/// samples takes about half a gigabyte.
+pub const MAX_SAMPLES: usize = 2_000_000;
+
 impl Scenario {
-    /// Total disturbance (d_ψ, d_φ) at time `t`, rad/s².
-    pub fn disturbance_at(&self, t: f64) -> [f64; 2] {
-        [
-            self.disturbance[0].iter().map(|d| d.at(t)).sum(),
-            self.disturbance[1].iter().map(|d| d.at(t)).sum(),
-        ]
+    /// A scenario with the defaults: 1 ms sample, one plant step per sample, trimmed start at
+    /// (0, 0), zero references, the actuator-aware preset, nothing disturbing.
+    pub fn new(name: &str, description: &str, duration: f64) -> Self {
+        Self {
+            name: name.into(),
+            description: description.into(),
+            duration,
+            dt: 1e-3,
+            substeps: 1,
+            initial: Initial::Trimmed { psi: 0.0, phi: 0.0 },
+            reference: [Program::constant(0.0), Program::constant(0.0)],
+            preset: Preset::ActuatorAware,
+            gains: [Gains::default(); 2],
+            disturbance: [vec![], vec![]],
+            deviation: Deviation::NONE,
+            coulomb: [0.0, 0.0],
+            sensor: Sensor::PERFECT,
+            delay: false,
+        }
+    }
+
+    /// Number of controller samples.
+    pub fn samples(&self) -> usize {
+        (self.duration / self.dt).round() as usize
     }
 
     /// Raw references at time `t`, rad.
     pub fn reference_at(&self, t: f64) -> [f64; 2] {
         [self.reference[0].at(t), self.reference[1].at(t)]
+    }
+
+    /// The plant's parameters: `nominal` deviated, plus the unmodelled friction.
+    pub fn plant_params(&self, nominal: &Params) -> Params {
+        let mut p = self.deviation.apply(nominal);
+        p.c_psi += self.coulomb[0];
+        p.c_phi += self.coulomb[1];
+        p
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn programs_compose_holds_ramps_and_sines() {
+        let p = Program {
+            segments: vec![
+                Segment::Hold {
+                    at: 0.0,
+                    value: 1.0,
+                },
+                Segment::Ramp {
+                    at: 2.0,
+                    duration: 2.0,
+                    to: 3.0,
+                },
+                Segment::Sine {
+                    at: 6.0,
+                    amplitude: 0.5,
+                    frequency: 0.25,
+                },
+                Segment::Hold {
+                    at: 10.0,
+                    value: -1.0,
+                },
+            ],
+        };
+        assert_eq!(p.at(-1.0), 1.0);
+        assert_eq!(p.at(1.0), 1.0);
+        assert!((p.at(3.0) - 2.0).abs() < 1e-12);
+        assert_eq!(p.at(5.0), 3.0);
+        // A quarter period after the sine's start: level + amplitude.
+        assert!((p.at(7.0) - 3.5).abs() < 1e-12);
+        assert_eq!(p.at(11.0), -1.0);
+        let h = p.holds(12.0);
+        assert_eq!(h.len(), 2);
+        assert_eq!(
+            h[1],
+            Step {
+                t0: 10.0,
+                t1: 12.0,
+                from: Some(3.0),
+                to: -1.0
+            }
+        );
+    }
+
+    #[test]
+    fn filtered_noise_has_its_stationary_spread_and_corner() {
+        let mut sc = Scenario::new("n", "", 400.0);
+        sc.disturbance[0].push(Disturbance::Noise {
+            std: 0.5,
+            bandwidth: 5.0,
+            seed: 7,
+        });
+        let sig = DisturbanceSignal::new(&sc);
+        let xs: Vec<f64> = (0..sc.samples())
+            .map(|k| sig.at(k as f64 * sc.dt)[0])
+            .collect();
+        let n = xs.len() as f64;
+        let mean = xs.iter().sum::<f64>() / n;
+        let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
+        assert!((var.sqrt() - 0.5).abs() < 0.03, "std {}", var.sqrt());
+        // Autocorrelation of an OU process at lag τ: e^{−ωτ}; τ = 0.2 s → e^{−1}.
+        let lag = 200;
+        let c = xs
+            .windows(lag + 1)
+            .map(|w| (w[0] - mean) * (w[lag] - mean))
+            .sum::<f64>()
+            / (n - lag as f64)
+            / var;
+        assert!((c - (-1.0f64).exp()).abs() < 0.05, "autocorrelation {c}");
+        assert_eq!(sig.at(0.3)[1], 0.0);
+    }
+
+    #[test]
+    fn naming_one_parameter_keeps_the_others_draws() {
+        let a = Deviation::uniform(0.3, 5);
+        let mut b = a;
+        b.relative[2] = Some(0.1);
+        let (ra, rb) = (a.relative_deviations(), b.relative_deviations());
+        for i in 0..17 {
+            if i == 2 {
+                assert_eq!(rb[i], 0.1);
+            } else {
+                assert_eq!(ra[i], rb[i]);
+                assert!(ra[i].abs() <= 0.3);
+            }
+        }
     }
 }

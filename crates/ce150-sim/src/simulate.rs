@@ -1,11 +1,15 @@
 //! Runs a scenario: the plant (f64, with the scenario's deviations) against a controller built
 //! from the nominal parameters, and records every signal.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use ce150_core::plant::{PHI, PHI_DOT, PSI, PSI_DOT, W1, W2};
 use ce150_core::{ClosedLoop, ConfigError, Controller, ControllerConfig, Params, Plant, Preset};
 
+use crate::gains::{self, NotInLaw};
 use crate::rng::Rng;
-use crate::scenario::{Deviation, Initial, Scenario};
+use crate::scenario::{DisturbanceSignal, Initial, Scenario};
+use crate::validate::Invalid;
 
 /// Every recorded signal, one entry per controller sample.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -40,35 +44,81 @@ pub struct Trace {
     pub fault: Vec<bool>,
 }
 
+/// Why a run did not happen or did not finish.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimError {
+    /// The scenario has a setting that cannot run.
+    Scenario(Invalid),
+    /// The controller (preset plus overrides) or the plant was rejected by the core.
+    Config(ConfigError),
+    /// A gain override names a gain the preset's law does not have (axis, what).
+    Gain(usize, NotInLaw),
+    /// The run was cancelled (Ctrl-C) after this many samples.
+    Cancelled(usize),
+}
+
+impl std::fmt::Display for SimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Scenario(e) => write!(f, "{e}"),
+            Self::Config(e) => write!(f, "controller configuration: {e}"),
+            Self::Gain(axis, e) => {
+                write!(f, "controller.{}: {e}", ["elevation", "azimuth"][*axis])
+            }
+            Self::Cancelled(n) => write!(f, "cancelled after {n} samples"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+impl From<ConfigError> for SimError {
+    fn from(e: ConfigError) -> Self {
+        Self::Config(e)
+    }
+}
+
+impl From<Invalid> for SimError {
+    fn from(e: Invalid) -> Self {
+        Self::Scenario(e)
+    }
+}
+
 /// The plant's parameters in a scenario: nominal, deviated, plus unmodelled friction.
 pub fn plant_params(sc: &Scenario, nominal: &Params) -> Params {
-    let mut p = match sc.deviation {
-        Deviation::None => *nominal,
-        Deviation::Uniform { fraction, seed } => {
-            let mut rng = Rng::new(seed);
-            let rel: [f64; 17] = std::array::from_fn(|_| rng.range(-fraction, fraction));
-            nominal.scaled(&rel)
-        }
-    };
-    p.c_psi += sc.coulomb[0];
-    p.c_phi += sc.coulomb[1];
-    p
+    sc.plant_params(nominal)
+}
+
+/// The controller configuration a scenario runs with `preset` (its own if `None`): the preset on
+/// the published nominal parameters, plus the scenario's gain overrides if the preset is its own.
+pub fn controller_config(
+    sc: &Scenario,
+    preset: Option<Preset>,
+) -> Result<ControllerConfig, SimError> {
+    let p = preset.unwrap_or(sc.preset);
+    let mut cfg = ControllerConfig::preset(p, &Params::default());
+    if p == sc.preset {
+        gains::apply(&mut cfg, &sc.gains).map_err(|(axis, e)| SimError::Gain(axis, e))?;
+    }
+    Ok(cfg)
 }
 
 /// Runs `sc` with `preset` (the scenario's own if `None`) on the published nominal parameters.
-pub fn simulate(sc: &Scenario, preset: Option<Preset>) -> Result<Trace, ConfigError> {
-    let nominal = Params::default();
-    let cfg = ControllerConfig::preset(preset.unwrap_or(sc.preset), &nominal);
-    simulate_with(sc, &nominal, &cfg)
+pub fn simulate(sc: &Scenario, preset: Option<Preset>) -> Result<Trace, SimError> {
+    let cfg = controller_config(sc, preset)?;
+    simulate_with(sc, &Params::default(), &cfg, None)
 }
 
-/// Runs `sc` with an explicit controller configuration.
+/// Runs `sc` with an explicit controller configuration, checking `cancel` (if given) every
+/// 1000 samples.
 pub fn simulate_with(
     sc: &Scenario,
     nominal: &Params,
     cfg: &ControllerConfig,
-) -> Result<Trace, ConfigError> {
-    let pp = plant_params(sc, nominal);
+    cancel: Option<&AtomicBool>,
+) -> Result<Trace, SimError> {
+    sc.validate(nominal)?;
+    let pp = sc.plant_params(nominal);
     let plant = Plant::<f64>::new(pp)?;
     let ctl = Controller::<f64>::new(cfg, sc.dt)?;
     let lp = ClosedLoop::new(plant, ctl, sc.dt, sc.substeps, sc.delay)?;
@@ -80,11 +130,15 @@ pub fn simulate_with(
         }
     };
     let mut s = lp.start(x0, u0);
-    let n = (sc.duration / sc.dt).round() as usize;
-    let mut tr = Trace::default();
+    let n = sc.samples();
+    let mut tr = Trace::with_capacity(n);
     let mut noise = Rng::new(sc.sensor.seed);
     let (qz, sd) = (sc.sensor.quantization, sc.sensor.noise_std);
+    let dist = DisturbanceSignal::new(sc);
     for k in 0..n {
+        if k % 1000 == 0 && cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Err(SimError::Cancelled(k));
+        }
         let t = k as f64 * sc.dt;
         let r = sc.reference_at(t);
         let x = s.plant;
@@ -105,12 +159,12 @@ pub fn simulate_with(
                 }
                 measured
             },
-            |t| sc.disturbance_at(t),
+            |t| dist.at(t),
         );
         // Recorded: the state this sample measured, before the plant step.
         tr.t.push(t);
         tr.fault.push(out.fault);
-        let d = sc.disturbance_at(t);
+        let d = dist.at(t);
         for i in 0..2 {
             let a = &out.axes[i];
             tr.measured[i].push(measured[i]);
@@ -131,4 +185,38 @@ pub fn simulate_with(
         tr.w[1].push(x[W2]);
     }
     Ok(tr)
+}
+
+impl Trace {
+    /// An empty trace with room for `n` samples.
+    pub fn with_capacity(n: usize) -> Self {
+        let v = || Vec::with_capacity(n);
+        let two = || [Vec::with_capacity(n), Vec::with_capacity(n)];
+        Self {
+            t: v(),
+            q: two(),
+            qd: two(),
+            w: two(),
+            measured: two(),
+            r: two(),
+            q_ref: two(),
+            u: two(),
+            saturated: [Vec::with_capacity(n), Vec::with_capacity(n)],
+            sigma: two(),
+            disturbance_estimate: two(),
+            velocity_estimate: two(),
+            disturbance: two(),
+            fault: Vec::with_capacity(n),
+        }
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True if there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
 }

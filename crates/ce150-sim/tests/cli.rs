@@ -1,15 +1,13 @@
 //! The command-line tool and the scenario runner, end to end.
 
-use std::process::Command;
+mod support;
 
 use ce150_core::Preset;
 use ce150_sim::{builtin, metrics, simulate};
 
 fn cli(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_ce150-sim"))
-        .args(args)
-        .output()
-        .unwrap()
+    let dir = support::fresh_dir(&format!("cli-{}", args.join("-").replace('/', "_")));
+    support::cli_in(&dir, args)
 }
 
 #[test]
@@ -43,10 +41,11 @@ fn list_names_every_builtin_and_run_prints_metrics() {
     for n in ce150_sim::builtin::NAMES {
         assert!(text.contains(n), "{n} missing from list");
     }
-    let out = cli(&["run", "nominal", "--preset", "dob"]);
+    let out = cli(&["run", "nominal", "--preset", "dob", "--no-log"]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("| dob") && text.contains("elevation") && text.contains("azimuth"));
+    assert!(!text.contains("log:"), "{text}");
 }
 
 #[test]
@@ -57,6 +56,15 @@ fn bad_arguments_give_one_clear_line_and_exit_2() {
         vec!["run", "nominal", "--preset", "nope"],
         vec!["frobnicate"],
         vec![],
+        vec!["run", "nominal", "--out"],
+        vec!["run", "nominal", "--no-log", "--out", "x.mcap"],
+        vec!["run", "nominal", "extra"],
+        vec!["compare", "nominal", "--bogus"],
+        vec!["sweep", "nominal", "-n", "0"],
+        vec!["sweep", "nominal", "-n", "many"],
+        vec!["sweep", "nominal", "--uncertainty", "2"],
+        vec!["sweep", "nominal", "--seed", "-1"],
+        vec!["list", "extra"],
     ] {
         let out = cli(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");

@@ -1,0 +1,207 @@
+//! Checks a [`Scenario`] before it runs. Field paths are those of the TOML format
+//! ([`crate::file`]), so a file's error points at the key the user wrote.
+
+use ce150_core::Params;
+
+use crate::scenario::{Disturbance, Initial, MAX_SAMPLES, Scenario, Segment};
+
+/// A scenario setting that cannot run.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Invalid {
+    /// Dotted path of the setting, e.g. `reference.elevation[2].at`.
+    pub field: String,
+    /// What is wrong, e.g. `must be > 0 (got -1)`.
+    pub message: String,
+}
+
+impl std::fmt::Display for Invalid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "`{}` {}", self.field, self.message)
+    }
+}
+
+impl std::error::Error for Invalid {}
+
+const AXES: [&str; 2] = ["elevation", "azimuth"];
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+fn bad(field: impl Into<String>, message: String) -> Invalid {
+    Invalid {
+        field: field.into(),
+        message,
+    }
+}
+
+fn finite(v: f64, field: impl Into<String>) -> Result<f64, Invalid> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(bad(field, format!("must be a finite number (got {v})")))
+    }
+}
+
+fn within(v: f64, lo: f64, hi: f64, field: impl Into<String>, unit: &str) -> Result<(), Invalid> {
+    let field = field.into();
+    finite(v, field.clone())?;
+    if v < lo || v > hi {
+        return Err(bad(
+            field,
+            format!("must be in [{lo}, {hi}]{unit} (got {v}{unit})"),
+        ));
+    }
+    Ok(())
+}
+
+fn positive(v: f64, field: impl Into<String>, unit: &str) -> Result<(), Invalid> {
+    let field = field.into();
+    finite(v, field.clone())?;
+    if v <= 0.0 {
+        return Err(bad(field, format!("must be > 0 (got {v}{unit})")));
+    }
+    Ok(())
+}
+
+fn non_negative(v: f64, field: impl Into<String>, unit: &str) -> Result<(), Invalid> {
+    let field = field.into();
+    finite(v, field.clone())?;
+    if v < 0.0 {
+        return Err(bad(field, format!("must be ≥ 0 (got {v}{unit})")));
+    }
+    Ok(())
+}
+
+impl Scenario {
+    /// Checks every setting against `nominal` (the parameters the plant deviates from).
+    pub fn validate(&self, nominal: &Params) -> Result<(), Invalid> {
+        positive(self.dt, "dt", " s")?;
+        if self.dt > 0.02 {
+            return Err(bad(
+                "dt",
+                format!(
+                    "must be ≤ 0.02 s, the motors' lag is 0.1 s (got {} s)",
+                    self.dt
+                ),
+            ));
+        }
+        positive(self.duration, "duration", " s")?;
+        if self.samples() > MAX_SAMPLES {
+            return Err(bad(
+                "duration",
+                format!(
+                    "gives {} samples at dt = {} s; at most {MAX_SAMPLES} fit in memory",
+                    self.samples(),
+                    self.dt
+                ),
+            ));
+        }
+        if !(1..=1000).contains(&self.substeps) {
+            return Err(bad(
+                "substeps",
+                format!("must be in 1..=1000 (got {})", self.substeps),
+            ));
+        }
+        match self.initial {
+            Initial::Rest { phi } => {
+                finite(phi, "initial.phi_deg")?;
+            }
+            Initial::Trimmed { psi, phi } => {
+                within(
+                    psi / DEG,
+                    nominal.psi_min / DEG,
+                    nominal.psi_max / DEG,
+                    "initial.psi_deg",
+                    "°",
+                )?;
+                finite(phi, "initial.phi_deg")?;
+            }
+        }
+        for (axis, name) in AXES.iter().enumerate() {
+            self.validate_program(axis, name)?;
+            for (i, d) in self.disturbance[axis].iter().enumerate() {
+                let at = |f: &str| format!("disturbance.{name}[{i}].{f}");
+                match *d {
+                    Disturbance::Gust { low, high } => {
+                        finite(low, at("low"))?;
+                        finite(high, at("high"))?;
+                    }
+                    Disturbance::Constant(v) => {
+                        finite(v, at("value"))?;
+                    }
+                    Disturbance::Step { at: t, value } => {
+                        finite(t, at("at"))?;
+                        finite(value, at("value"))?;
+                    }
+                    Disturbance::Noise { std, bandwidth, .. } => {
+                        non_negative(std, at("std"), " rad/s²")?;
+                        positive(bandwidth, at("bandwidth"), " rad/s")?;
+                    }
+                }
+            }
+        }
+        within(self.deviation.uniform, 0.0, 0.9, "plant.uniform", "")?;
+        for (i, r) in self.deviation.relative.iter().enumerate() {
+            if let Some(r) = *r {
+                within(
+                    r,
+                    -0.9,
+                    10.0,
+                    format!("plant.deviation.{}", Params::PHYSICAL_NAMES[i]),
+                    "",
+                )?;
+            }
+        }
+        non_negative(self.coulomb[0], "plant.coulomb_psi", " N·m")?;
+        non_negative(self.coulomb[1], "plant.coulomb_phi", " N·m")?;
+        non_negative(self.sensor.quantization, "sensor.encoder_counts", " rad")?;
+        non_negative(self.sensor.noise_std, "sensor.noise_deg", " rad")?;
+        // The deviated plant must itself be a valid model.
+        self.plant_params(nominal)
+            .validate()
+            .map_err(|e| bad("plant", format!("gives an invalid plant: {e}")))?;
+        Ok(())
+    }
+
+    fn validate_program(&self, axis: usize, name: &str) -> Result<(), Invalid> {
+        let mut last = f64::NEG_INFINITY;
+        for (i, s) in self.reference[axis].segments.iter().enumerate() {
+            let at = |f: &str| format!("reference.{name}[{i}].{f}");
+            let t = finite(s.start(), at("at"))?;
+            if t <= last {
+                return Err(bad(
+                    at("at"),
+                    format!(
+                        "must be later than the previous segment's start (got {t} after {last})"
+                    ),
+                ));
+            }
+            last = t;
+            match *s {
+                Segment::Hold { value, .. } => {
+                    finite(value, at("hold_deg"))?;
+                }
+                Segment::Ramp { duration, to, .. } => {
+                    finite(to, at("ramp_to_deg"))?;
+                    positive(duration, at("duration"), " s")?;
+                }
+                Segment::Sine {
+                    amplitude,
+                    frequency,
+                    ..
+                } => {
+                    finite(amplitude, at("sine_deg"))?;
+                    positive(frequency, at("frequency_hz"), " Hz")?;
+                    let nyquist = 0.5 / self.dt;
+                    if frequency >= nyquist {
+                        return Err(bad(
+                            at("frequency_hz"),
+                            format!(
+                                "must be below the sampling's Nyquist {nyquist} Hz (got {frequency} Hz)"
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
