@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what the tests need and runs all of them: formatting, lints, the workspace tests,
-# and the no_std builds for the microcontroller targets. CI runs exactly this.
+# the no_std builds for the microcontroller targets, and the Python wheel's tests in a fresh
+# virtual environment. CI runs exactly this.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -16,3 +17,6 @@ cargo test --workspace
 
 echo "== no_std targets"
 bash scripts/check-no-std.sh
+
+echo "== Python"
+bash scripts/test-python.sh

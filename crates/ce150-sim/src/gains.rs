@@ -3,9 +3,10 @@
 
 use ce150_core::axis::LawConfig;
 use ce150_core::{AxisConfig, ControllerConfig};
+use serde::{Deserialize, Serialize};
 
 /// Overrides for one axis; `None` keeps the preset's value.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Gains {
     /// Switching gain k, rad/s² (DOB-SMC).
     pub k: Option<f64>,

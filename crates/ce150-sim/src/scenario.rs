@@ -3,12 +3,13 @@
 //! others are read from TOML ([`crate::file`]); both end up as this one type.
 
 use ce150_core::{Params, Preset};
+use serde::{Deserialize, Serialize};
 
 use crate::gains::Gains;
 use crate::rng::Rng;
 
 /// Where the run starts.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Initial {
     /// At rest on the lower elevation stop, motors off, at azimuth `phi` (rad).
     Rest {
@@ -25,7 +26,7 @@ pub enum Initial {
 }
 
 /// One piece of a reference program, starting at `at` (s) and lasting until the next one.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Segment {
     /// Jump to `value` (rad) and hold it: a step.
     Hold {
@@ -90,14 +91,14 @@ impl Segment {
 
 /// A reference program for one axis: segments sorted by start time. Before the first segment
 /// the program sits at the first segment's starting level (a hold's value, otherwise 0).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Program {
     /// Segments, sorted by start time.
     pub segments: Vec<Segment>,
 }
 
 /// One step of a program, for the per-step metrics.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Step {
     /// Start, s.
     pub t0: f64,
@@ -168,7 +169,7 @@ impl Program {
 }
 
 /// One additive disturbance term on one axis, in rad/s² (torque divided by a_ψ).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Disturbance {
     /// The paper's wind gust `low·sin(0.5 t) + high·sin(50 t)`.
     Gust {
@@ -281,7 +282,7 @@ impl Disturbance {
 /// How the plant's parameters differ from the controller's nominal ones: an optional uniform
 /// draw for every physical coefficient, then per-parameter relative deviations on top (a named
 /// parameter's deviation replaces its draw).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 pub struct Deviation {
     /// Every physical coefficient scaled by an independent draw from U(1 − f, 1 + f); 0 = none.
     pub uniform: f64,
@@ -327,7 +328,7 @@ impl Deviation {
 }
 
 /// The sensor model: quantisation then additive Gaussian noise, per axis.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Sensor {
     /// Quantisation step, rad (0 = none).
     pub quantization: f64,
@@ -347,7 +348,7 @@ impl Sensor {
 }
 
 /// A complete scenario.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Scenario {
     /// Name, for reports.
     pub name: String,
@@ -364,6 +365,7 @@ pub struct Scenario {
     /// Reference programs (elevation, azimuth).
     pub reference: [Program; 2],
     /// Controller preset.
+    #[serde(with = "preset_name")]
     pub preset: Preset,
     /// Gain overrides on the preset (elevation, azimuth); applied only when the scenario runs
     /// with its own preset.
@@ -378,6 +380,33 @@ pub struct Scenario {
     pub sensor: Sensor,
     /// One-sample computation delay.
     pub delay: bool,
+}
+
+/// Presets by name in serialised scenarios (the core has no serde).
+mod preset_name {
+    use ce150_core::Preset;
+    use serde::{Deserialize, Deserializer, Serializer, de::Error};
+
+    pub fn serialize<S: Serializer>(p: &Preset, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(p.name())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Preset, D::Error> {
+        let name = String::deserialize(d)?;
+        Preset::from_name(&name).ok_or_else(|| D::Error::custom(format!("unknown preset `{name}`")))
+    }
+}
+
+impl Scenario {
+    /// The scenario as JSON, exact to the last bit of every number (for pickling).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("a scenario always serialises")
+    }
+
+    /// The scenario from [`Scenario::to_json`]'s output.
+    pub fn from_json(s: &str) -> Result<Self, String> {
+        serde_json::from_str(s).map_err(|e| e.to_string())
+    }
 }
 
 /// Most controller samples a scenario may ask for (33 min at 1 kHz): a trace of this many

@@ -1,0 +1,36 @@
+//! Python bindings of ce150: thin. Keyword arguments become core and sim structs; every number
+//! is computed by `ce150-core` / `ce150-sim`. The Python package `ce150` (in `python/`) wraps this
+//! private module `ce150._native`.
+
+use pyo3::prelude::*;
+
+mod arrays;
+mod control;
+mod errors;
+mod params;
+mod plant;
+mod run;
+mod scenario;
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<params::PyParams>()?;
+    m.add_class::<plant::PyPlant>()?;
+    m.add_class::<control::PyObserver>()?;
+    m.add_class::<control::PyController>()?;
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(run::write_mcap, m)?)?;
+    m.add_function(wrap_pyfunction!(run::sweep_range, m)?)?;
+    m.add(
+        "PRESETS",
+        ce150_core::Preset::ALL.map(|p| p.name()).to_vec(),
+    )?;
+    m.add(
+        "PARAMETER_NAMES",
+        ce150_core::Params::PHYSICAL_NAMES.to_vec(),
+    )?;
+    m.add("METRIC_NAMES", ce150_sim::log::METRIC_NAMES.to_vec())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

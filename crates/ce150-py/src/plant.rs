@@ -1,0 +1,145 @@
+//! `Plant`: the core's f64 model and RK4 step over numpy arrays.
+
+use ce150_core::{Plant, PlantState};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::prelude::*;
+
+use crate::arrays;
+use crate::errors;
+use crate::params::PyParams;
+
+/// The CE150 plant: state (ψ, ψ̇, φ, φ̇, x₁, ω₁, x₂, ω₂, x_r) in rad, rad/s and MU.
+#[pyclass(name = "Plant", module = "ce150._native")]
+pub struct PyPlant {
+    plant: Plant<f64>,
+    state: PlantState<f64>,
+}
+
+/// A trimmed state and the inputs that hold it.
+type Trimmed<'py> = (Bound<'py, PyArray1<f64>>, (f64, f64));
+
+fn state_from(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<PlantState<f64>> {
+    let (_, v) = arrays::float64(obj, name, "(9,)", |s| s == [9])?;
+    Ok(PlantState::from_column_slice(&v))
+}
+
+#[pymethods]
+impl PyPlant {
+    #[new]
+    #[pyo3(signature = (params = None, state = None))]
+    fn new(
+        params: Option<PyRef<'_, PyParams>>,
+        state: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let plant = Plant::new(PyParams::or_default(params.as_deref())).map_err(errors::config)?;
+        let state = match state {
+            Some(s) => state_from(s, "state")?,
+            None => plant.resting_state(0.0),
+        };
+        Ok(Self { plant, state })
+    }
+
+    /// The state, float64 array of 9 (a copy).
+    #[getter]
+    fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.state.as_slice().to_vec().into_pyarray(py)
+    }
+
+    #[setter]
+    fn set_state(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.state = state_from(value, "state")?;
+        Ok(())
+    }
+
+    /// The parameters.
+    #[getter]
+    fn params(&self) -> PyParams {
+        PyParams(*self.plant.params())
+    }
+
+    /// The state hovering at rest at (`psi`, `phi`) and the inputs (u₁, u₂) that hold it; sets
+    /// `.state` to it.
+    #[pyo3(signature = (psi = 0.0, phi = 0.0))]
+    fn trim<'py>(&mut self, py: Python<'py>, psi: f64, phi: f64) -> PyResult<Trimmed<'py>> {
+        let p = self.plant.params();
+        let psi = arrays::finite(psi, "psi")?;
+        let phi = arrays::finite(phi, "phi")?;
+        if psi < p.psi_min || psi > p.psi_max {
+            return Err(errors::value(format!(
+                "psi must be within the stops [{}, {}] rad (got {psi})",
+                p.psi_min, p.psi_max
+            )));
+        }
+        self.state = self.plant.trimmed_state(psi, phi);
+        Ok((self.state(py), p.trim(psi)))
+    }
+
+    /// Integrates from `.state` with inputs `u` ((N, 2) float64, MU, each held for `dt` s) and
+    /// optional disturbances `disturbance` ((N, 2), rad/s²); returns the (N + 1, 9) states and
+    /// leaves `.state` at the last one. The GIL is released while it runs.
+    #[pyo3(signature = (u, dt, *, disturbance = None))]
+    fn run<'py>(
+        &mut self,
+        py: Python<'py>,
+        u: &Bound<'py, PyAny>,
+        dt: f64,
+        disturbance: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (shape, u) = arrays::float64(u, "u", "(N, 2)", |s| s.len() == 2 && s[1] == 2)?;
+        let n = shape[0];
+        let d = match disturbance {
+            Some(d) => {
+                let (ds, d) =
+                    arrays::float64(d, "disturbance", "(N, 2)", |s| s.len() == 2 && s[1] == 2)?;
+                if ds[0] != n {
+                    return Err(errors::value(format!(
+                        "disturbance: expected {n} rows like u, got {}",
+                        ds[0]
+                    )));
+                }
+                d
+            }
+            None => vec![0.0; 2 * n],
+        };
+        if !(dt.is_finite() && dt > 0.0 && dt <= 0.1) {
+            return Err(errors::value(format!(
+                "dt must be in (0, 0.1] s (got {dt})"
+            )));
+        }
+        let plant = self.plant;
+        let mut x = self.state;
+        let out = py.detach(move || {
+            let mut out = Vec::with_capacity(9 * (n + 1));
+            out.extend_from_slice(x.as_slice());
+            for k in 0..n {
+                plant.step(
+                    &mut x,
+                    [u[2 * k], u[2 * k + 1]],
+                    [d[2 * k], d[2 * k + 1]],
+                    dt,
+                );
+                out.extend_from_slice(x.as_slice());
+            }
+            (out, x)
+        });
+        self.state = out.1;
+        let a = Array2::from_shape_vec((n + 1, 9), out.0).expect("n + 1 rows of 9");
+        Ok(a.into_pyarray(py))
+    }
+
+    /// The state derivative at `state` with inputs `u` = (u₁, u₂) and disturbance `d` (rad/s²).
+    #[pyo3(signature = (state, u, d = None))]
+    fn derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+        u: (f64, f64),
+        d: Option<(f64, f64)>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = state_from(state, "state")?;
+        let d = d.unwrap_or((0.0, 0.0));
+        let dx = self.plant.derivatives(&x, [u.0, u.1], [d.0, d.1]);
+        Ok(dx.as_slice().to_vec().into_pyarray(py))
+    }
+}

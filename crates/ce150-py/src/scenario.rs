@@ -1,0 +1,190 @@
+//! `Scenario`: a built-in, a TOML file or text, with overrides; pickles exactly (as JSON).
+
+use ce150_core::Params;
+use ce150_sim::Scenario;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::control::{gains_from, preset_from};
+use crate::errors;
+
+/// A scenario: what `ce150-sim run` runs.
+#[pyclass(name = "Scenario", module = "ce150._native", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyScenario(pub Scenario);
+
+#[pymethods]
+impl PyScenario {
+    /// The built-in scenario `name` (see `builtins()`).
+    #[staticmethod]
+    fn builtin(name: &str) -> PyResult<Self> {
+        ce150_sim::builtin(name).map(Self).ok_or_else(|| {
+            errors::value(format!(
+                "unknown scenario `{name}` (built-in: {})",
+                ce150_sim::builtin::NAMES.join(", ")
+            ))
+        })
+    }
+
+    /// Names of the built-in scenarios.
+    #[staticmethod]
+    fn builtins() -> Vec<&'static str> {
+        ce150_sim::builtin::NAMES.to_vec()
+    }
+
+    /// A TOML scenario file; errors name file, line and column.
+    #[staticmethod]
+    fn load(path: std::path::PathBuf) -> PyResult<Self> {
+        ce150_sim::file::load(&path)
+            .map(Self)
+            .map_err(|e| errors::value(e.to_string()))
+    }
+
+    /// TOML scenario text.
+    #[staticmethod]
+    #[pyo3(signature = (text, *, name = "scenario"))]
+    fn parse(text: &str, name: &str) -> PyResult<Self> {
+        ce150_sim::file::parse(text, "<string>", name)
+            .map(Self)
+            .map_err(|e| errors::value(e.to_string()))
+    }
+
+    /// A copy with some settings changed: `name`, `duration` (s), `dt` (s), `substeps`,
+    /// `preset`, `delay`, `uncertainty` (uniform ±fraction of every coefficient), `plant_seed`,
+    /// `sensor_seed`, `noise_deg`, `gains` (a dict as for `Controller`). Checked as a file is.
+    #[pyo3(signature = (**overrides))]
+    fn replace(&self, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let mut sc = self.0.clone();
+        if let Some(kw) = overrides {
+            for (k, v) in kw.iter() {
+                let key: String = k.extract()?;
+                let num = || -> PyResult<f64> {
+                    v.extract().map_err(|_| {
+                        pyo3::exceptions::PyTypeError::new_err(format!("{key} must be a number"))
+                    })
+                };
+                match key.as_str() {
+                    "name" => sc.name = v.extract()?,
+                    "description" => sc.description = v.extract()?,
+                    "duration" => sc.duration = num()?,
+                    "dt" => sc.dt = num()?,
+                    "substeps" => {
+                        sc.substeps = v
+                            .extract()
+                            .map_err(|_| errors::value("substeps must be an integer in 1..=1000"))?
+                    }
+                    "preset" => sc.preset = preset_from(&v.extract::<String>()?)?,
+                    "delay" => sc.delay = v.extract()?,
+                    "uncertainty" => sc.deviation.uniform = num()?,
+                    "plant_seed" => sc.deviation.seed = v.extract()?,
+                    "sensor_seed" => sc.sensor.seed = v.extract()?,
+                    "noise_deg" => sc.sensor.noise_std = num()?.to_radians(),
+                    "gains" => {
+                        let d = v.cast::<PyDict>().map_err(|_| {
+                            pyo3::exceptions::PyTypeError::new_err("gains must be a dict")
+                        })?;
+                        sc.gains = gains_from(Some(d))?;
+                    }
+                    other => {
+                        return Err(errors::value(format!(
+                            "unknown scenario setting `{other}` (settings: name, description, duration, dt, substeps, preset, delay, uncertainty, plant_seed, sensor_seed, noise_deg, gains)"
+                        )));
+                    }
+                }
+            }
+        }
+        sc.validate(&Params::default())
+            .map_err(|e| errors::value(e.to_string()))?;
+        Ok(Self(sc))
+    }
+
+    /// Name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.0.name
+    }
+
+    /// One-line description.
+    #[getter]
+    fn description(&self) -> &str {
+        &self.0.description
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.0.duration
+    }
+
+    /// Controller sample time, s.
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.0.dt
+    }
+
+    /// Plant RK4 steps per controller sample.
+    #[getter]
+    fn substeps(&self) -> u32 {
+        self.0.substeps
+    }
+
+    /// Preset name.
+    #[getter]
+    fn preset(&self) -> &'static str {
+        self.0.preset.name()
+    }
+
+    /// One-sample computation delay.
+    #[getter]
+    fn delay(&self) -> bool {
+        self.0.delay
+    }
+
+    /// Uniform ±fraction of the plant's parameter draw.
+    #[getter]
+    fn uncertainty(&self) -> f64 {
+        self.0.deviation.uniform
+    }
+
+    /// Raw references (ψ, φ) at time `t`, rad.
+    fn reference_at(&self, t: f64) -> (f64, f64) {
+        let r = self.0.reference_at(t);
+        (r[0], r[1])
+    }
+
+    /// The plant's parameters (nominal, deviated, plus friction).
+    fn plant_params(&self) -> crate::params::PyParams {
+        crate::params::PyParams(self.0.plant_params(&Params::default()))
+    }
+
+    /// Exact JSON form.
+    fn to_json(&self) -> String {
+        self.0.to_json()
+    }
+
+    /// From `to_json`'s output.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let sc = Scenario::from_json(text).map_err(errors::value)?;
+        sc.validate(&Params::default())
+            .map_err(|e| errors::value(e.to_string()))?;
+        Ok(Self(sc))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<crate::params::Reduced<'py, (String,)>> {
+        Ok((
+            slf.get_type().getattr("from_json")?,
+            (slf.get().0.to_json(),),
+        ))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario(name={:?}, duration={:?}, dt={:?}, preset={:?})",
+            self.0.name,
+            self.0.duration,
+            self.0.dt,
+            self.0.preset.name()
+        )
+    }
+}

@@ -1,0 +1,43 @@
+"""``python -m ce150 figures OUTDIR``: the README's figures for ``paper-sim`` and ``rig``."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import ce150
+from ce150 import plot
+
+
+def figures(outdir: str) -> list:
+    os.makedirs(outdir, exist_ok=True)
+    written = []
+    for name in ("paper-sim", "rig"):
+        results = {p: ce150.simulate(name, preset=p) for p in ce150.PRESETS}
+        figs = {
+            f"{name}-responses.png": plot.responses(results),
+            f"{name}-commands.png": plot.commands(results),
+            f"{name}-disturbance.png": plot.disturbance(results["actuator-aware"]),
+        }
+        if name == "paper-sim":
+            figs[f"{name}-sweep.png"] = plot.sweep_distribution(ce150.sweep(name, 200, 0.3, seed=0))
+        for fname, fig in figs.items():
+            path = os.path.join(outdir, fname)
+            tmp = os.path.join(outdir, f".{fname}.tmp")
+            fig.savefig(tmp, dpi=90, format="png")
+            os.replace(tmp, path)
+            written.append(path)
+    return written
+
+
+def main(argv: list) -> int:
+    if len(argv) != 2 or argv[0] != "figures":
+        print("usage: python -m ce150 figures OUTDIR", file=sys.stderr)
+        return 2
+    for p in figures(argv[1]):
+        print(p)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,109 @@
+"""matplotlib figures in the style of the paper's Fig. 5–6: references against responses and
+tracking errors per axis for several presets, the commands, the disturbance against its
+estimate, and a sweep's metric distributions. Angles are drawn in degrees."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Mapping, Sequence
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ce150._api import SimulationResult, SweepResult
+
+_AXES = (("psi", "elevation ψ"), ("phi", "azimuth φ"))
+
+
+def _figure(rows: int, cols: int, **kw):  # type: ignore[no-untyped-def]
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+
+    fig = Figure(**kw)
+    axs = fig.subplots(rows, cols, squeeze=False, sharex=True)
+    return fig, axs
+
+
+def responses(results: "Mapping[str, SimulationResult]", *, title: str = "") -> "Figure":
+    """Per axis: the raw reference and each preset's response (left), its tracking error (right)."""
+    fig, axs = _figure(2, 2, figsize=(12, 7), layout="constrained")
+    first = next(iter(results.values()))
+    for row, (k, label) in enumerate(_AXES):
+        ax, ex = axs[row]
+        ax.plot(first.t, np.degrees(first.arrays[f"{k}_ref"]), "k--", lw=1, label="reference")
+        for name, r in results.items():
+            ax.plot(r.t, np.degrees(r.arrays[k]), lw=1, label=name)
+            ex.plot(r.t, np.degrees(r.arrays[k] - r.arrays[f"{k}_ref"]), lw=1, label=name)
+        ax.set_ylabel(f"{label} [°]")
+        ex.set_ylabel(f"error {label} [°]")
+        ax.grid(alpha=0.3)
+        ex.grid(alpha=0.3)
+    axs[0][0].legend(loc="upper right", fontsize="small")
+    for ax in axs[1]:
+        ax.set_xlabel("t [s]")
+    fig.suptitle(title or f"{first.scenario.name}: reference and response")
+    return fig
+
+
+def commands(results: "Mapping[str, SimulationResult]", *, title: str = "") -> "Figure":
+    """u₁ and u₂ of each preset."""
+    fig, axs = _figure(2, 1, figsize=(12, 6), layout="constrained")
+    for name, r in results.items():
+        axs[0][0].plot(r.t, r.arrays["u1"], lw=0.8, label=name)
+        axs[1][0].plot(r.t, r.arrays["u2"], lw=0.8, label=name)
+    axs[0][0].set_ylabel("u₁ (main) [MU]")
+    axs[1][0].set_ylabel("u₂ (tail) [MU]")
+    axs[1][0].set_xlabel("t [s]")
+    axs[0][0].legend(loc="upper right", fontsize="small")
+    for a in axs[:, 0]:
+        a.grid(alpha=0.3)
+    first = next(iter(results.values()))
+    fig.suptitle(title or f"{first.scenario.name}: commands")
+    return fig
+
+
+def disturbance(result: "SimulationResult", *, title: str = "") -> "Figure":
+    """Per axis: the external disturbance applied and the observer's estimate. The estimate
+    is of the whole generalised disturbance (model error, coupling, friction as well), drawn
+    with the sign that makes it comparable: −τ̂_dis/a_N."""
+    fig, axs = _figure(2, 1, figsize=(12, 6), layout="constrained")
+    for row, (k, label) in enumerate(_AXES):
+        ax = axs[row][0]
+        ax.plot(result.t, result.arrays[f"{k}_disturbance"], lw=0.8, label="applied")
+        ax.plot(result.t, -result.arrays[f"{k}_disturbance_estimate"], lw=0.8, label="estimate (−τ̂/a_N)")
+        ax.set_ylabel(f"{label} [rad/s²]")
+        ax.grid(alpha=0.3)
+    axs[0][0].legend(loc="upper right", fontsize="small")
+    axs[1][0].set_xlabel("t [s]")
+    fig.suptitle(title or f"{result.scenario.name} ({result.preset}): disturbance and estimate")
+    return fig
+
+
+def sweep_distribution(
+    result: "SweepResult",
+    metrics: Sequence[str] = ("iae", "sse_max", "overshoot_percent"),
+    *,
+    title: str = "",
+) -> "Figure":
+    """Histograms of metrics over a sweep's draws, per axis, with median and 95th percentile."""
+    fig, axs = _figure(2, len(metrics), figsize=(4 * len(metrics), 6), layout="constrained")
+    units = {"iae": ("°·s", np.degrees), "sse_max": ("°", np.degrees), "sse_mean": ("°", np.degrees)}
+    for row, axis in enumerate(("elevation", "azimuth")):
+        for col, m in enumerate(metrics):
+            ax = axs[row][col]
+            unit, conv = units.get(m, ("", lambda v: v))
+            v = conv(result.values(axis, m))
+            ax.hist(v, bins=30)
+            d = result.distribution(axis, m)
+            for q, style in (("median", "-"), ("p95", "--")):
+                ax.axvline(conv(d[q]), color="k", ls=style, lw=1, label=q)
+            ax.set_title(f"{axis}: {m}" + (f" [{unit}]" if unit else ""), fontsize="medium")
+    axs[0][0].legend(fontsize="small")
+    fig.suptitle(
+        title
+        or f"{result.scenario.name} ({result.preset}): {len(result.draws)} draws, ±{100 * result.uncertainty:.0f} %"
+    )
+    return fig
