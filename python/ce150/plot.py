@@ -73,7 +73,7 @@ def disturbance(result: "SimulationResult", *, title: str = "") -> "Figure":
     for row, (k, label) in enumerate(_AXES):
         ax = axs[row][0]
         ax.plot(result.t, result.arrays[f"{k}_disturbance"], lw=0.8, label="applied")
-        ax.plot(result.t, -result.arrays[f"{k}_disturbance_estimate"], lw=0.8, label="estimate (−τ̂/a_N)")
+        ax.plot(result.t, -result.arrays[f"{k}_disturbance_estimate"], lw=0.8, label="estimate, −τ̂_dis/a_N (all of the generalised disturbance: gravity, coupling, model error)")
         ax.set_ylabel(f"{label} [rad/s²]")
         ax.grid(alpha=0.3)
     axs[0][0].legend(loc="upper right", fontsize="small")
