@@ -18,34 +18,44 @@ pub struct ActuatorConfig {
     pub compensator_time_constant: f64,
 }
 
-/// One 2×2 ZOH system with scalar input: x⁺ = Φx + γu.
+/// One 2×2 ZOH system with scalar input, ẋ = Ax + bu, stepped in deviation form
+/// x⁺ = e·u + Φ(x − e·u) about its equilibrium e·u (e = −A⁻¹b): exact for a held input, and
+/// the equilibrium stays exact in fixed point (Φᵢᵢ·x as x.decay(1 − Φᵢᵢ)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Lti2<S> {
-    phi: [[S; 2]; 2],
-    gamma: [S; 2],
+    /// 1 − Φ₀₀, Φ₀₁, Φ₁₀, 1 − Φ₁₁.
+    c0: S,
+    p01: S,
+    p10: S,
+    c1: S,
+    e: [S; 2],
 }
 
 impl<S: Scalar> Lti2<S> {
     fn new(a: Matrix2<f64>, b: [f64; 2], dt: f64) -> Self {
-        let (phi, psi) = zoh(&a, dt);
-        let g0 = psi[(0, 0)] * b[0] + psi[(0, 1)] * b[1];
-        let g1 = psi[(1, 0)] * b[0] + psi[(1, 1)] * b[1];
+        let (phi, _) = zoh(&a, dt);
+        let inv = a
+            .try_inverse()
+            .expect("a stable system has an invertible A");
+        let e = -(inv * nalgebra::Vector2::new(b[0], b[1]));
         let c = S::from_f64;
         Self {
-            phi: [
-                [c(phi[(0, 0)]), c(phi[(0, 1)])],
-                [c(phi[(1, 0)]), c(phi[(1, 1)])],
-            ],
-            gamma: [c(g0), c(g1)],
+            c0: c(1.0 - phi[(0, 0)]),
+            p01: c(phi[(0, 1)]),
+            p10: c(phi[(1, 0)]),
+            c1: c(1.0 - phi[(1, 1)]),
+            e: [c(e[0]), c(e[1])],
         }
     }
 
     #[inline]
     fn advance(&self, x: &mut [S; 2], u: S) {
-        let p = &self.phi;
-        let x0 = p[0][0] * x[0] + p[0][1] * x[1] + self.gamma[0] * u;
-        let x1 = p[1][0] * x[0] + p[1][1] * x[1] + self.gamma[1] * u;
-        *x = [x0, x1];
+        let (x0, x1) = (self.e[0] * u, self.e[1] * u);
+        let (d0, d1) = (x[0] - x0, x[1] - x1);
+        *x = [
+            x0 + d0.decay(self.c0) + self.p01 * d1,
+            x1 + self.p10 * d0 + d1.decay(self.c1),
+        ];
     }
 }
 

@@ -206,8 +206,7 @@ impl<S: Scalar> Axis<S> {
     /// One control sample: measured position `q` (rad, finite) and raw reference `r` (rad).
     #[inline]
     pub fn step(&self, s: &mut AxisState<S>, q: S, r: S) -> AxisOutput<S> {
-        self.reference.advance(&mut s.reference, r);
-        let rf = s.reference;
+        let rf = self.reference.advance(&mut s.reference, r);
         let mut out = AxisOutput {
             q_ref: rf.q,
             qd_ref: rf.qd,
@@ -221,7 +220,7 @@ impl<S: Scalar> Axis<S> {
                 use_observer_velocity,
                 actuator,
             } => {
-                let est = dob.estimate(&s.observer, q);
+                let est = dob.update(&mut s.observer, q);
                 let v = if *use_observer_velocity {
                     est.velocity
                 } else {
@@ -244,7 +243,7 @@ impl<S: Scalar> Axis<S> {
                         (w_des, u_sat)
                     }
                 };
-                dob.advance(&mut s.observer, q, out.acc_applied);
+                dob.apply(&mut s.observer, out.acc_applied);
                 out.sigma = sigma;
                 out.disturbance = est.disturbance;
                 out.velocity = v;

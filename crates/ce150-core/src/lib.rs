@@ -25,6 +25,7 @@ pub mod closed_loop;
 pub mod controller;
 pub mod discretize;
 pub mod error;
+pub mod fixed;
 pub mod observer;
 pub mod params;
 pub mod pid;
@@ -44,13 +45,14 @@ pub use controller::{
     Controller, ControllerConfig, ControllerOutput, ControllerState, FaultPolicy,
 };
 pub use error::ConfigError;
+pub use fixed::I8F24;
 pub use observer::{DisturbanceObserver, Estimate, ObserverConfig, ObserverState};
 pub use params::Params;
 pub use pid::{Pid, PidConfig};
 pub use plant::{Applied, Plant, PlantState};
 pub use presets::Preset;
 pub use propeller::{Propeller, PropellerMap};
-pub use reference::{ReferenceConfig, ReferenceFilter, ReferenceState};
+pub use reference::{ReferenceConfig, ReferenceFilter, ReferenceState, Smoothed};
 pub use scalar::Scalar;
 pub use sliding::{SlidingConfig, SlidingSurface};
 pub use velocity::{FilteredDifference, VelocitySource};

@@ -2,13 +2,13 @@
 //!
 //! Exact under the signals' real hold: the applied acceleration a is held over the sample by
 //! the controller (zero-order hold), while the position q is a continuous signal, taken as
-//! linear between samples (first-order hold). The update from k to k+1 therefore has a term in
-//! q_{k+1}, applied when that sample arrives; a plain ZOH of q would leave the state half a
-//! sample behind the l₁q feedthrough (7° of phase at l₁ = 25, ω = 0.1 rad/s).
+//! linear between samples (first-order hold). The update from k to k+1 therefore uses q_{k+1},
+//! applied when that sample arrives; a plain ZOH of q would leave the state half a sample
+//! behind the l₁q feedthrough (7° of phase at l₁ = 25, ω = 0.1 rad/s).
 
 use nalgebra::Matrix2;
 
-use crate::discretize::foh;
+use crate::discretize::zoh;
 use crate::error::{ConfigError, positive};
 use crate::scalar::Scalar;
 
@@ -24,12 +24,20 @@ pub struct ObserverConfig {
     pub l2: f64,
 }
 
-/// Discrete disturbance observer, coefficients computed once:
-/// z_{k+1} = Φz_k + Γ₀q_k + Γ₁q_{k+1} + Γ_a a_k.
+/// Discrete disturbance observer, coefficients computed once.
 ///
-/// Continuous form (32)–(33) with a = τ/a_N the acceleration applied over the sample:
-/// ż₁ = −l₁(z₂ + l₂q), ż₂ = z₁ − l₂z₂ + (l₁ − l₂²)q + a. The estimates are
-/// ϑ̂ = z₁ + l₁q (so the disturbance τ̂_dis/a_N = −ϑ̂) and v̂ = z₂ + l₂q.
+/// Continuous form (32)–(33) with a = τ/a_N the acceleration applied over the sample, written
+/// in the estimates themselves: with v̂ = z₂ + l₂q and ϑ̂ = z₁ + l₁q (the disturbance
+/// τ̂_dis/a_N = −ϑ̂ =: d̂),
+///
+/// v̂' = a − d̂ + l₂(q̇ − v̂),   d̂' = −l₁(q̇ − v̂).
+///
+/// Over a sample q is first-order held (q̇ = Δq/dt, a continuous signal) and a zero-order held,
+/// so the inputs are constant and the exact solution is x⁺ = x* + Φ(x − x*) with x = (v̂, d̂),
+/// Φ = e^{A·dt} and the equilibrium x* = (Δq/dt, a). The deviation form keeps the equilibrium
+/// exact in any arithmetic: at rest a fixed-point observer reads v̂ = 0 and d̂ = a, not a
+/// value off by the rounding of Φ divided by its distance from 1. 1/dt only appears folded into
+/// coefficients of order l₁, l₂.
 ///
 /// ```
 /// use ce150_core::{DisturbanceObserver, ObserverConfig};
@@ -42,23 +50,31 @@ pub struct ObserverConfig {
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DisturbanceObserver<S> {
-    phi: [[S; 2]; 2],
-    /// Γ₀ (q_k), Γ_a (a_k) columns: [[q0, a], [q0, a]].
-    gamma: [[S; 2]; 2],
-    /// Γ₁, the q_{k+1} column.
-    gamma_next: [S; 2],
-    l1: S,
-    l2: S,
+    /// 1 − Φ₀₀.
+    c_v: S,
+    /// (1 − Φ₀₀)/dt, per rad of Δq.
+    cq_v: S,
+    /// Φ₀₁.
+    p_vd: S,
+    /// Φ₁₀.
+    p_dv: S,
+    /// Φ₁₀/dt, per rad of Δq.
+    cq_d: S,
+    /// 1 − Φ₁₁.
+    c_d: S,
 }
 
-/// Observer state: (z₁, z₂) propagated to the current sample except for the Γ₁q term of the
-/// sample not yet seen.
+/// Observer state at the last sample seen.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct ObserverState<S> {
-    /// z₁ − Γ₁[0]·q, where z₁ = ϑ̂ − l₁q, rad/s².
-    pub z1: S,
-    /// z₂ − Γ₁[1]·q, where z₂ = v̂ − l₂q, rad/s.
-    pub z2: S,
+    /// v̂, rad/s.
+    pub velocity: S,
+    /// d̂ = τ̂_dis/a_N, rad/s².
+    pub disturbance: S,
+    /// Position at that sample, rad.
+    pub q: S,
+    /// Acceleration applied since, rad/s².
+    pub a: S,
 }
 
 /// What the observer says at one sample.
@@ -94,23 +110,15 @@ impl<S: Scalar> DisturbanceObserver<S> {
     pub fn new(cfg: &ObserverConfig, dt: f64) -> Result<Self, ConfigError> {
         cfg.validate(dt)?;
         let (l1, l2) = (cfg.l1, cfg.l2);
-        let a = Matrix2::new(0.0, -l1, 1.0, -l2);
-        let b = Matrix2::new(-l1 * l2, 0.0, l1 - l2 * l2, 1.0);
-        let (phi, psi, lam) = foh(&a, dt);
-        // q enters first-order held, a zero-order held.
-        let g_q0 = (psi - lam) * b.column(0);
-        let g_q1 = lam * b.column(0);
-        let g_a = psi * b.column(1);
+        let (phi, _) = zoh(&Matrix2::new(-l2, -1.0, l1, 0.0), dt);
         let c = S::from_f64;
         Ok(Self {
-            phi: [
-                [c(phi[(0, 0)]), c(phi[(0, 1)])],
-                [c(phi[(1, 0)]), c(phi[(1, 1)])],
-            ],
-            gamma: [[c(g_q0[0]), c(g_a[0])], [c(g_q0[1]), c(g_a[1])]],
-            gamma_next: [c(g_q1[0]), c(g_q1[1])],
-            l1: c(l1),
-            l2: c(l2),
+            c_v: c(1.0 - phi[(0, 0)]),
+            cq_v: c((1.0 - phi[(0, 0)]) / dt),
+            p_vd: c(phi[(0, 1)]),
+            p_dv: c(phi[(1, 0)]),
+            cq_d: c(phi[(1, 0)] / dt),
+            c_d: c(1.0 - phi[(1, 1)]),
         })
     }
 
@@ -119,47 +127,68 @@ impl<S: Scalar> DisturbanceObserver<S> {
         self.state_at(q, S::ZERO)
     }
 
-    /// The steady state at rest at `q` under a constant `disturbance` (rad/s², paper sign).
+    /// The steady state at rest at `q` under a constant `disturbance` (rad/s², paper sign),
+    /// balanced by an equal applied acceleration.
     pub fn state_at(&self, q: S, disturbance: S) -> ObserverState<S> {
-        let g = &self.gamma_next;
         ObserverState {
-            z1: -(disturbance + self.l1 * q) - g[0] * q,
-            z2: -(self.l2 * q) - g[1] * q,
+            velocity: S::ZERO,
+            disturbance,
+            q,
+            a: disturbance,
         }
     }
 
-    /// (z₁, z₂) at the sample whose position is `q`.
+    /// (v̂, d̂) at the sample whose position is `q`.
     #[inline]
-    fn z(&self, s: &ObserverState<S>, q: S) -> (S, S) {
-        (s.z1 + self.gamma_next[0] * q, s.z2 + self.gamma_next[1] * q)
+    fn propagate(&self, s: &ObserverState<S>, q: S) -> (S, S) {
+        let dq = q - s.q;
+        let dd = s.disturbance - s.a;
+        // v̂⁺ = w + Φ₀₀(v̂ − w) + Φ₀₁(d̂ − a), d̂⁺ = a + Φ₁₀(v̂ − w) + Φ₁₁(d̂ − a), w = Δq/dt;
+        // Φᵢᵢ·x as x.decay(1 − Φᵢᵢ) so that deviations die out exactly.
+        let v = s.velocity.decay(self.c_v) + self.cq_v * dq + self.p_vd * dd;
+        let d = s.a + self.p_dv * s.velocity - self.cq_d * dq + dd.decay(self.c_d);
+        (v, d)
     }
 
-    /// The estimates at the current sample, from the state and the measured position `q`.
+    /// The estimates at the sample whose position is `q`, without changing the state.
     #[inline]
     pub fn estimate(&self, s: &ObserverState<S>, q: S) -> Estimate<S> {
-        let (z1, z2) = self.z(s, q);
+        let (velocity, disturbance) = self.propagate(s, q);
         Estimate {
-            disturbance: -(z1 + self.l1 * q),
-            velocity: z2 + self.l2 * q,
+            disturbance,
+            velocity,
         }
     }
 
-    /// Advances the state over one sample with `q` the measured position and `a` the
-    /// acceleration applied over the sample (rad/s², after saturation).
+    /// Moves the state to the sample whose position is `q` and returns the estimates there.
     #[inline]
-    pub fn advance(&self, s: &mut ObserverState<S>, q: S, a: S) {
-        let (z1, z2) = self.z(s, q);
-        let (p, g) = (&self.phi, &self.gamma);
-        let n1 = p[0][0] * z1 + p[0][1] * z2 + g[0][0] * q + g[0][1] * a;
-        let n2 = p[1][0] * z1 + p[1][1] * z2 + g[1][0] * q + g[1][1] * a;
-        *s = ObserverState { z1: n1, z2: n2 };
+    pub fn update(&self, s: &mut ObserverState<S>, q: S) -> Estimate<S> {
+        let e = self.estimate(s, q);
+        s.velocity = e.velocity;
+        s.disturbance = e.disturbance;
+        s.q = q;
+        e
     }
 
-    /// [`estimate`](Self::estimate) at this sample, then [`advance`](Self::advance).
+    /// Records `a`, the acceleration applied from this sample to the next (rad/s², after
+    /// saturation).
+    #[inline]
+    pub fn apply(&self, s: &mut ObserverState<S>, a: S) {
+        s.a = a;
+    }
+
+    /// [`update`](Self::update) to `q` then [`apply`](Self::apply) `a`.
+    #[inline]
+    pub fn advance(&self, s: &mut ObserverState<S>, q: S, a: S) {
+        self.update(s, q);
+        self.apply(s, a);
+    }
+
+    /// The estimates at `q`, then `a` applied: one whole sample.
     #[inline]
     pub fn step(&self, s: &mut ObserverState<S>, q: S, a: S) -> Estimate<S> {
-        let e = self.estimate(s, q);
-        self.advance(s, q, a);
+        let e = self.update(s, q);
+        self.apply(s, a);
         e
     }
 }

@@ -27,15 +27,30 @@ impl Propeller {
     /// Precomputed coefficients of the law and its inverse in scalar `S`, scaled so that they
     /// act on torques expressed as accelerations of inertia `a_n` (τ / a_N, rad/s²).
     pub fn in_acceleration_units<S: Scalar>(&self, a_n: f64) -> PropellerMap<S> {
-        // τ/a_N = (a/a_N) ω|ω| + (b/a_N) ω; inverse ω = (√(b² + 4 a τ) − b) / 2a with
-        // τ = a_N·acc.
+        // τ/a_N = (a/a_N) ω|ω| + (b/a_N) ω. The inverse ω = (√(b² + 4a·a_N·acc) − b)/2a is
+        // written as c·√(h + g·acc) − off with every coefficient of order one, so that a
+        // fixed-point scalar resolves it: b² (~1e-4) would otherwise sit at its resolution.
+        // Demands are clamped to the acceleration at twice full speed (the command saturates
+        // long before), which bounds the root's argument; s scales it to at most 64.
+        let limit = (4.0 * self.a + 2.0 * self.b) / a_n;
+        let (c, h, g, off) = if self.b > 0.0 {
+            let base = self.b / (2.0 * self.a);
+            let gain = 4.0 * self.a * a_n / (self.b * self.b);
+            let s = ((1.0 + gain * limit) / 64.0).max(1.0);
+            (base * libm::sqrt(s), 1.0 / s, gain / s, base)
+        } else {
+            let gain = a_n / self.a;
+            let s = (gain * limit / 64.0).max(1.0);
+            (libm::sqrt(s), 0.0, gain / s, 0.0)
+        };
         PropellerMap {
             qa: S::from_f64(self.a / a_n),
             qb: S::from_f64(self.b / a_n),
-            b: S::from_f64(self.b),
-            b2: S::from_f64(self.b * self.b),
-            four_a_an: S::from_f64(4.0 * self.a * a_n),
-            inv_two_a: S::from_f64(0.5 / self.a),
+            c: S::from_f64(c),
+            h: S::from_f64(h),
+            g: S::from_f64(g),
+            off: S::from_f64(off),
+            limit: S::from_f64(limit),
         }
     }
 }
@@ -46,10 +61,11 @@ impl Propeller {
 pub struct PropellerMap<S> {
     qa: S,
     qb: S,
-    b: S,
-    b2: S,
-    four_a_an: S,
-    inv_two_a: S,
+    c: S,
+    h: S,
+    g: S,
+    off: S,
+    limit: S,
 }
 
 impl<S: Scalar> PropellerMap<S> {
@@ -59,10 +75,12 @@ impl<S: Scalar> PropellerMap<S> {
         (self.qa * w.abs() + self.qb) * w
     }
 
-    /// Speed (MU) that produces acceleration `acc` (rad/s²), the exact inverse.
+    /// Speed (MU) that produces acceleration `acc` (rad/s²): the exact inverse for demands up
+    /// to the acceleration at twice full speed; beyond, that speed (the command saturates).
     #[inline]
     pub fn speed_for(&self, acc: S) -> S {
-        let m = ((self.b2 + self.four_a_an * acc.abs()).sqrt() - self.b) * self.inv_two_a;
+        let x = acc.abs().clamp_to(S::ZERO, self.limit);
+        let m = self.c * (self.h + self.g * x).sqrt() - self.off;
         if acc < S::ZERO { -m } else { m }
     }
 }
@@ -83,6 +101,19 @@ mod tests {
             let acc = m.acceleration(w);
             assert!((acc - p.torque(w) / 4.37e-3).abs() < 1e-9);
             assert!((m.speed_for(acc) - w).abs() < 1e-12);
+        }
+        // Beyond the clamp: twice full speed, either sign.
+        let m = p.in_acceleration_units::<f64>(4.37e-3);
+        assert!((m.speed_for(1e6) - 2.0).abs() < 1e-12);
+        assert!((m.speed_for(-1e6) + 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_purely_quadratic_law_inverts_too() {
+        let p = Propeller { a: 0.05, b: 0.0 };
+        let m = p.in_acceleration_units::<f64>(4.37e-3);
+        for w in [-1.5, -0.3, 0.0, 0.7, 1.0] {
+            assert!((m.speed_for(m.acceleration(w)) - w).abs() < 1e-12, "{w}");
         }
     }
 }

@@ -1,9 +1,12 @@
 //! Reference smoothing: a critically damped third-order prefilter ω³/(s + ω)³, discretised
 //! exactly, whose state supplies q_ref, q̇_ref and q̈_ref (continuous, so the motors can follow).
+//!
+//! The state is the cascade of three first-order lags, x₁ → x₂ → x₃ = q_ref, advanced in
+//! deviation form x⁺ = r + Φ(x − r). That is the exact zero-order-hold solution, its equilibrium
+//! is exact in any arithmetic (a fixed-point Φ cannot leave a steady offset), and every
+//! coefficient is at least (ωdt)²/2, so a Q7.24 scalar resolves it; the companion form
+//! (q, q̇, q̈) has input coefficients of (ωdt)³/6 ≈ 10⁻⁹ that fixed point rounds to zero.
 
-use nalgebra::Matrix3;
-
-use crate::discretize::zoh;
 use crate::error::{ConfigError, positive};
 use crate::scalar::Scalar;
 
@@ -22,15 +25,27 @@ pub struct ReferenceConfig {
 /// Discrete reference filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferenceFilter<S> {
-    phi: [[S; 3]; 3],
-    gamma: [S; 3],
+    /// Φ = e^{A·dt} of the cascade: p = e^{−ωdt} on the diagonal (stored as c = 1 − p), ωdt·p
+    /// below it, (ωdt)²/2·p in the corner.
+    c: S,
+    ap: S,
+    a2p: S,
+    w: S,
+    w2: S,
     min: S,
     max: S,
 }
 
-/// Filter state: (q_ref, q̇_ref, q̈_ref).
+/// Filter state: the three cascaded lags, rad (x₃ is q_ref).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct ReferenceState<S> {
+    /// x₁, x₂, x₃, rad.
+    pub lags: [S; 3],
+}
+
+/// What the filter supplies at a sample.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Smoothed<S> {
     /// Smoothed reference, rad.
     pub q: S,
     /// Its rate, rad/s.
@@ -65,23 +80,15 @@ impl<S: Scalar> ReferenceFilter<S> {
     pub fn new(cfg: &ReferenceConfig, dt: f64) -> Result<Self, ConfigError> {
         cfg.validate(dt)?;
         let w = cfg.bandwidth;
-        let a = Matrix3::new(
-            0.0,
-            1.0,
-            0.0,
-            0.0,
-            0.0,
-            1.0,
-            -w * w * w,
-            -3.0 * w * w,
-            -3.0 * w,
-        );
-        let (phi, psi) = zoh(&a, dt);
+        let a = w * dt;
+        let p = libm::exp(-a);
         let c = S::from_f64;
-        let g = psi.column(2) * (w * w * w);
         Ok(Self {
-            phi: core::array::from_fn(|i| core::array::from_fn(|j| c(phi[(i, j)]))),
-            gamma: [c(g[0]), c(g[1]), c(g[2])],
+            c: c(1.0 - p),
+            ap: c(a * p),
+            a2p: c(0.5 * a * a * p),
+            w: c(w),
+            w2: c(w * w),
             min: c(cfg.min),
             max: c(cfg.max),
         })
@@ -90,9 +97,18 @@ impl<S: Scalar> ReferenceFilter<S> {
     /// At rest at `q` (clamped to the range).
     pub fn rest_state(&self, q: S) -> ReferenceState<S> {
         ReferenceState {
-            q: q.clamp_to(self.min, self.max),
-            qd: S::ZERO,
-            qdd: S::ZERO,
+            lags: [q.clamp_to(self.min, self.max); 3],
+        }
+    }
+
+    /// q_ref, q̇_ref, q̈_ref of a state: q = x₃, q̇ = ω(x₂ − x₃), q̈ = ω²(x₁ − 2x₂ + x₃).
+    #[inline]
+    pub fn output(&self, s: &ReferenceState<S>) -> Smoothed<S> {
+        let [x1, x2, x3] = s.lags;
+        Smoothed {
+            q: x3,
+            qd: self.w * (x2 - x3),
+            qdd: self.w2 * ((x1 - x2) - (x2 - x3)),
         }
     }
 
@@ -106,17 +122,59 @@ impl<S: Scalar> ReferenceFilter<S> {
         }
     }
 
-    /// Advances the filter by one sample toward the raw reference `r` (clamped here).
+    /// Advances the filter by one sample toward the raw reference `r` (clamped here) and
+    /// returns the new q_ref, q̇_ref, q̈_ref.
     #[inline]
-    pub fn advance(&self, s: &mut ReferenceState<S>, r: S) {
-        let r = self.clamp(r, s.q);
-        let (p, g) = (&self.phi, &self.gamma);
-        let x = [s.q, s.qd, s.qdd];
-        let row = |i: usize| p[i][0] * x[0] + p[i][1] * x[1] + p[i][2] * x[2] + g[i] * r;
-        *s = ReferenceState {
-            q: row(0),
-            qd: row(1),
-            qdd: row(2),
-        };
+    pub fn advance(&self, s: &mut ReferenceState<S>, r: S) -> Smoothed<S> {
+        let r = self.clamp(r, s.lags[2]);
+        let [d1, d2, d3] = s.lags.map(|x| x - r);
+        // p·d written as d.decay(1 − p): in fixed point each lag then settles on r exactly.
+        s.lags = [
+            r + d1.decay(self.c),
+            r + self.ap * d1 + d2.decay(self.c),
+            r + self.a2p * d1 + self.ap * d2 + d3.decay(self.c),
+        ];
+        self.output(s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The step response of ω³/(s + ω)³ at the samples, exactly (the hold is exact for a
+    /// constant input): q = 1 − e^{−ωt}(1 + ωt + (ωt)²/2), q̇ = ω(ωt)²/2 e^{−ωt},
+    /// q̈ = ω²(ωt − (ωt)²/2) e^{−ωt}.
+    #[test]
+    fn step_response_is_the_analytic_one() {
+        let (w, dt) = (2.0, 1e-3);
+        let f = ReferenceFilter::<f64>::new(
+            &ReferenceConfig {
+                bandwidth: w,
+                min: -10.0,
+                max: 10.0,
+            },
+            dt,
+        )
+        .unwrap();
+        let mut s = f.rest_state(0.0);
+        for k in 1..=5000 {
+            let o = f.advance(&mut s, 1.0);
+            let x = w * k as f64 * dt;
+            let e = (-x).exp();
+            assert!(
+                (o.q - (1.0 - e * (1.0 + x + 0.5 * x * x))).abs() < 1e-12,
+                "{k}"
+            );
+            assert!((o.qd - w * 0.5 * x * x * e).abs() < 1e-11, "{k}");
+            assert!((o.qdd - w * w * (x - 0.5 * x * x) * e).abs() < 1e-10, "{k}");
+        }
+        // Clamped, and a NaN holds.
+        let o = f.advance(&mut s, 50.0);
+        assert!(o.q < 10.0);
+        let before = s;
+        let _ = f.advance(&mut s, f64::NAN);
+        assert!(s.lags.iter().all(|x| x.is_finite()));
+        assert!((s.lags[2] - before.lags[2]).abs() < 1e-3);
     }
 }

@@ -33,10 +33,18 @@ pub trait Scalar:
     fn abs(self) -> Self;
     /// Square root of a non-negative value (0 for negative input).
     fn sqrt(self) -> Self;
-    /// `self^e` for `self >= 0`, `0 < e < 1` (only the finite-time sliding law uses it).
+    /// `self^e` for `self >= 0`, `0 ≤ e ≤ 1` (only the finite-time sliding law uses it).
     fn powf(self, e: Self) -> Self;
     /// `false` for NaN and infinities; always `true` for fixed point.
     fn is_finite(self) -> bool;
+
+    /// `self·(1 − c)` for a decay factor 0 < c ≪ 1, always moving a non-zero value toward
+    /// zero: a fixed-point type rounds the decrement away from zero, so a first-order lag reaches
+    /// its target exactly instead of stalling in a dead band of ±½·resolution/c. Floats: plain.
+    #[inline]
+    fn decay(self, c: Self) -> Self {
+        self - c * self
+    }
 
     /// Sign with `signum(0) = 0` (unlike `f64::signum`), as the sliding-mode law needs.
     #[inline]

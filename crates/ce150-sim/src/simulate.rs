@@ -4,7 +4,9 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use ce150_core::plant::{PHI, PHI_DOT, PSI, PSI_DOT, W1, W2};
-use ce150_core::{ClosedLoop, ConfigError, Controller, ControllerConfig, Params, Plant, Preset};
+use ce150_core::{
+    ClosedLoop, ConfigError, Controller, ControllerConfig, Params, Plant, Preset, Scalar,
+};
 
 use crate::gains::{self, NotInLaw};
 use crate::rng::Rng;
@@ -117,10 +119,21 @@ pub fn simulate_with(
     cfg: &ControllerConfig,
     cancel: Option<&AtomicBool>,
 ) -> Result<Trace, SimError> {
+    simulate_in::<f64>(sc, nominal, cfg, cancel)
+}
+
+/// [`simulate_with`] with the controller computing in scalar `S` (f32, fixed point); the plant
+/// stays f64.
+pub fn simulate_in<S: Scalar>(
+    sc: &Scenario,
+    nominal: &Params,
+    cfg: &ControllerConfig,
+    cancel: Option<&AtomicBool>,
+) -> Result<Trace, SimError> {
     sc.validate(nominal)?;
     let pp = sc.plant_params(nominal);
     let plant = Plant::<f64>::new(pp)?;
-    let ctl = Controller::<f64>::new(cfg, sc.dt)?;
+    let ctl = Controller::<S>::new(cfg, sc.dt)?;
     let lp = ClosedLoop::new(plant, ctl, sc.dt, sc.substeps, sc.delay)?;
     let (x0, u0) = match sc.initial {
         Initial::Rest { phi } => (plant.resting_state(phi), [0.0, 0.0]),
@@ -169,12 +182,12 @@ pub fn simulate_with(
             let a = &out.axes[i];
             tr.measured[i].push(measured[i]);
             tr.r[i].push(r[i]);
-            tr.q_ref[i].push(a.q_ref);
-            tr.u[i].push(out.u[i]);
+            tr.q_ref[i].push(a.q_ref.to_f64());
+            tr.u[i].push(out.u[i].to_f64());
             tr.saturated[i].push(a.saturated);
-            tr.sigma[i].push(a.sigma);
-            tr.disturbance_estimate[i].push(a.disturbance);
-            tr.velocity_estimate[i].push(a.velocity);
+            tr.sigma[i].push(a.sigma.to_f64());
+            tr.disturbance_estimate[i].push(a.disturbance.to_f64());
+            tr.velocity_estimate[i].push(a.velocity.to_f64());
             tr.disturbance[i].push(d[i]);
         }
         tr.q[0].push(x[PSI]);
