@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what the tests need and runs all of them: formatting, lints, the workspace tests,
-# the no_std builds for the microcontroller targets, and the Python wheel's tests in a fresh
+# the no_std builds for the microcontroller targets, the closed loop on emulated Cortex-M4F and
+# Cortex-M0 against the host, and the Python wheel's tests in a fresh
 # virtual environment. CI runs exactly this.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,6 +18,9 @@ cargo test --workspace
 
 echo "== no_std targets"
 bash scripts/check-no-std.sh
+
+echo "== firmware under QEMU"
+bash scripts/check-firmware.sh
 
 echo "== Python"
 bash scripts/test-python.sh

@@ -132,30 +132,50 @@ impl Neg for I8F24 {
 
 impl Mul for I8F24 {
     type Output = Self;
-    /// Rounded to nearest, saturating.
+    /// Rounded to nearest (ties away from zero), saturating. Built from 16-bit halves and
+    /// 32-bit words only: a Cortex-M0 has a 32 × 32 → 32 multiplier and no 64-bit one, and
+    /// this is about three times cheaper than a call to the 64-bit multiply routine.
     #[inline]
     fn mul(self, o: Self) -> Self {
-        let p = self.0 as i64 * o.0 as i64;
-        Self::sat((p + (1 << (FRAC - 1))) >> FRAC)
+        let neg = (self.0 ^ o.0) < 0;
+        let (x, y) = (self.0.unsigned_abs(), o.0.unsigned_abs());
+        let (xh, xl, yh, yl) = (x >> 16, x & 0xFFFF, y >> 16, y & 0xFFFF);
+        // |x·y| = hh·2³² + mid·2¹⁶ + ll; xh, yh ≤ 2¹⁵, so mid = xl·yh + xh·yl < 2³².
+        let ll = xl * yl;
+        let mid = xl * yh + xh * yl;
+        let hh = xh * yh;
+        // + 2²³ to round, then >> 24, carrying by hand.
+        let l = ll.wrapping_add(1 << (FRAC - 1));
+        let c0 = (l < ll) as u32;
+        let lo = (mid << 16).wrapping_add(l);
+        let c1 = (lo < l) as u32;
+        let hi = hh + (mid >> 16) + c0 + c1;
+        if hi >= 1 << (31 - (32 - FRAC)) {
+            return if neg { Self::MIN } else { Self::MAX };
+        }
+        let r = ((hi << (32 - FRAC)) | (lo >> FRAC)) as i32;
+        Self(if neg { -r } else { r })
     }
 }
 
-/// Floor of √n for n < 2⁶⁴, bit by bit (exact).
-fn isqrt(n: u64) -> u64 {
-    let mut rem = n;
-    let mut root = 0u64;
-    let mut bit = 1u64 << 62;
-    while bit > rem {
-        bit >>= 2;
-    }
-    while bit != 0 {
-        if rem >= root + bit {
-            rem -= root + bit;
-            root = (root >> 1) + bit;
+/// ⌊√(r·2²⁴)⌋ for 0 ≤ r < 2³¹, digit by digit on 32-bit words (exact): the radicand's 56 bits
+/// are fed in two at a time from two words; root and remainder stay below 2³⁰.
+fn sqrt_scaled(r: u32) -> u32 {
+    let (hi, lo) = (r >> (32 - FRAC), r << FRAC);
+    let (mut root, mut rem) = (0u32, 0u32);
+    for i in (0..28u32).rev() {
+        let pair = if i >= 16 {
+            (hi >> (2 * (i - 16))) & 3
         } else {
-            root >>= 1;
+            (lo >> (2 * i)) & 3
+        };
+        rem = (rem << 2) | pair;
+        let trial = (root << 2) | 1;
+        root <<= 1;
+        if rem >= trial {
+            rem -= trial;
+            root |= 1;
         }
-        bit >>= 2;
     }
     root
 }
@@ -194,7 +214,7 @@ impl Scalar for I8F24 {
         if self.0 <= 0 {
             return Self(0);
         }
-        Self(isqrt((self.0 as u64) << FRAC) as i32)
+        Self(sqrt_scaled(self.0 as u32) as i32)
     }
 
     /// xᵉ for x > 0 (0 otherwise). Exponents 0, ¼, ½, ¾ and 1 (every preset's 2α − 1) are
@@ -218,16 +238,15 @@ impl Scalar for I8F24 {
         }
     }
 
-    /// `self − c·self` with the product rounded away from zero (at least one step for c > 0).
+    /// `self − c·self`, the product rounded to nearest but at least one step (toward zero)
+    /// for c > 0, so a lag always reaches its target.
     #[inline]
     fn decay(self, c: Self) -> Self {
-        let p = self.0 as i64 * c.0 as i64;
-        let step = if p >= 0 {
-            (p + (1 << FRAC) - 1) >> FRAC
-        } else {
-            -((-p + (1 << FRAC) - 1) >> FRAC)
-        };
-        Self::sat(self.0 as i64 - step)
+        let mut step = c * self;
+        if step.0 == 0 && c.0 > 0 {
+            step = Self(self.0.signum());
+        }
+        self - step
     }
 
     /// Always true: every bit pattern is a number.
@@ -278,24 +297,53 @@ mod tests {
     }
 
     #[test]
-    fn isqrt_is_exact() {
-        for n in [
-            0u64,
+    fn the_square_root_is_exact() {
+        let mut rng = 0x1234_5678_9abc_def0u64;
+        for i in 0..2000u32 {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            let r = match i {
+                0 => 0,
+                1 => 1,
+                2 => i32::MAX as u32,
+                3 => 1 << 24,
+                _ => (rng as u32) >> (i % 31 + 1),
+            };
+            let n = (r as u64) << FRAC;
+            let s = sqrt_scaled(r) as u64;
+            assert!(s * s <= n && (s + 1) * (s + 1) > n, "{r}");
+        }
+    }
+
+    #[test]
+    fn the_product_is_the_rounded_exact_one() {
+        let vals = [
+            0,
             1,
-            2,
+            -1,
             3,
-            4,
-            15,
-            16,
-            17,
-            1 << 40,
-            (1 << 40) + 1,
-            u64::MAX,
-            123_456_789_012,
-        ] {
-            let r = isqrt(n);
-            assert!(r * r <= n, "{n}");
-            assert!((r + 1).checked_mul(r + 1).is_none_or(|s| s > n), "{n}");
+            -3,
+            1 << 23,
+            -(1 << 23),
+            1 << 24,
+            0x7654_3210,
+            -0x1234_5678,
+            i32::MAX,
+            i32::MIN,
+            12_345,
+            -987_654_321,
+        ];
+        for &a in &vals {
+            for &b in &vals {
+                let p = a as i64 * b as i64;
+                // Round half away from zero, then saturate.
+                let m = (p.unsigned_abs() + (1 << (FRAC - 1))) >> FRAC;
+                let signed = if p < 0 { -(m as i128) } else { m as i128 };
+                let want = signed.clamp(i32::MIN as i128, i32::MAX as i128) as i32;
+                let got = (I8F24::from_raw(a) * I8F24::from_raw(b)).to_raw();
+                assert_eq!(got, want, "{a} × {b}");
+            }
         }
     }
 

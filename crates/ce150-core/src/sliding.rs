@@ -27,6 +27,8 @@ enum Law<S> {
     Linear,
     /// k sat(σ/w): `inv_w` = 1/w (α = ½ with a layer).
     SaturatedSign { inv_w: S },
+    /// k |σ|^½ sign σ (α = ¾), linear with slope w^(−½) inside |σ| < w.
+    Root { w: S, slope: S },
     /// k |σ|^β sign σ, β = 2α − 1, linear with slope w^(β−1) inside |σ| < w.
     Power { beta: S, w: S, slope: S },
 }
@@ -91,6 +93,13 @@ impl<S: Scalar> SlidingSurface<S> {
             } else {
                 Law::Sign
             }
+        } else if (beta - 0.5).abs() < 1e-12 {
+            // α = ¾: |σ|^½ is a square root, far cheaper than a general power (and exact in
+            // fixed point).
+            Law::Root {
+                w: S::from_f64(w),
+                slope: S::from_f64(if w > 0.0 { 1.0 / libm::sqrt(w) } else { 0.0 }),
+            }
         } else {
             let slope = if w > 0.0 {
                 libm::pow(w, beta - 1.0)
@@ -124,6 +133,14 @@ impl<S: Scalar> SlidingSurface<S> {
             Law::Sign => sigma.signum0(),
             Law::Linear => sigma,
             Law::SaturatedSign { inv_w } => (sigma * inv_w).clamp_to(-S::ONE, S::ONE),
+            Law::Root { w, slope } => {
+                let m = sigma.abs();
+                if m < w {
+                    sigma * slope
+                } else {
+                    m.sqrt() * sigma.signum0()
+                }
+            }
             Law::Power { beta, w, slope } => {
                 let m = sigma.abs();
                 if m < w {

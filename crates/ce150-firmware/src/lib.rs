@@ -1,0 +1,130 @@
+//! The firmware's scenario, shared by the target binaries and the host reference: a 1 kHz
+//! closed loop of the f32 plant and a controller in scalar `S`, hovering at (0, 0), then steps
+//! to ψ = 10°, φ = 30° at 0.5 s, for 6 s. Everything is deterministic, so the target and the
+//! host must produce the same trajectory: bit for bit in fixed point, and in f32 too as long as
+//! both follow IEEE 754 (the test states a tolerance anyway).
+#![no_std]
+
+use ce150_core::plant::{PHI, PSI};
+use ce150_core::{
+    ConfigError, Controller, ControllerConfig, ControllerState, Params, Plant, Preset, Scalar,
+};
+
+/// Controller sample time, s.
+pub const DT: f64 = 1e-3;
+/// Samples simulated.
+pub const STEPS: usize = 6000;
+/// First sample recorded for the cost measurement, and how many.
+pub const RECORD_FROM: usize = 500;
+/// Samples recorded (the controller-only replay measures these).
+pub const RECORDED: usize = 250;
+
+/// References (ψ, φ) at sample `k`, rad.
+pub fn reference(k: usize) -> [f64; 2] {
+    if k < 500 {
+        [0.0, 0.0]
+    } else {
+        [10f64.to_radians(), 30f64.to_radians()]
+    }
+}
+
+/// FNV-1a over 32-bit words.
+#[derive(Clone, Copy, Debug)]
+pub struct Checksum(pub u32);
+
+impl Checksum {
+    /// The empty checksum.
+    pub const fn new() -> Self {
+        Self(0x811c_9dc5)
+    }
+
+    /// Adds a word.
+    pub fn add(&mut self, w: u32) {
+        for b in w.to_le_bytes() {
+            self.0 ^= b as u32;
+            self.0 = self.0.wrapping_mul(0x0100_0193);
+        }
+    }
+}
+
+impl Default for Checksum {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// A scalar's bits, for the checksum.
+pub trait Bits {
+    /// The raw 32 bits.
+    fn bits(self) -> u32;
+}
+
+impl Bits for f32 {
+    fn bits(self) -> u32 {
+        self.to_bits()
+    }
+}
+
+impl Bits for ce150_core::I8F24 {
+    fn bits(self) -> u32 {
+        self.to_raw() as u32
+    }
+}
+
+/// What a run reports.
+#[derive(Clone, Copy, Debug)]
+pub struct Summary<S> {
+    /// Checksum of every command and the plant's (ψ, φ) at every sample.
+    pub checksum: u32,
+    /// Final tracking errors (ψ, φ), rad.
+    pub final_error: [f32; 2],
+    /// The controller's state at sample `RECORD_FROM`, for the replay.
+    pub snapshot: ControllerState<S>,
+}
+
+/// The actuator-aware controller in scalar `S` at 1 kHz.
+pub fn controller<S: Scalar>() -> Result<Controller<S>, ConfigError> {
+    let cfg = ControllerConfig::preset(Preset::ActuatorAware, &Params::default());
+    Controller::new(&cfg, DT)
+}
+
+/// Runs the scenario; `record` receives the measurement and reference of samples
+/// `RECORD_FROM..RECORD_FROM + RECORDED`; `step` is the controller call (the target wraps it
+/// to measure it).
+pub fn run<S: Scalar + Bits>(
+    ctl: &Controller<S>,
+    mut record: impl FnMut(usize, [S; 2], [S; 2]),
+    mut step: impl FnMut(&Controller<S>, &mut ControllerState<S>, [S; 2], [S; 2]) -> [S; 2],
+) -> Result<Summary<S>, ConfigError> {
+    let plant = Plant::<f32>::new(Params::default())?;
+    let (u1, u2) = Params::default().trim(0.0);
+    let mut x = plant.trimmed_state(0.0, 0.0);
+    let mut s = ctl.init([S::ZERO, S::ZERO], [S::from_f64(u1), S::from_f64(u2)]);
+    let mut snapshot = s;
+    let mut sum = Checksum::new();
+    let mut last_err = [0.0f32; 2];
+    for k in 0..STEPS {
+        let r = reference(k);
+        let y = [S::from_f64(x[PSI] as f64), S::from_f64(x[PHI] as f64)];
+        let rs = [S::from_f64(r[0]), S::from_f64(r[1])];
+        if k == RECORD_FROM {
+            snapshot = s;
+        }
+        if (RECORD_FROM..RECORD_FROM + RECORDED).contains(&k) {
+            record(k - RECORD_FROM, y, rs);
+        }
+        let u = step(ctl, &mut s, y, rs);
+        sum.add(u[0].bits());
+        sum.add(u[1].bits());
+        let uf = [u[0].to_f64() as f32, u[1].to_f64() as f32];
+        plant.step(&mut x, uf, [0.0, 0.0], DT as f32);
+        sum.add(x[PSI].to_bits());
+        sum.add(x[PHI].to_bits());
+        last_err = [x[PSI] - r[0] as f32, x[PHI] - r[1] as f32];
+    }
+    Ok(Summary {
+        checksum: sum.0,
+        final_error: last_err,
+        snapshot,
+    })
+}

@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# Runs the closed loop on emulated microcontrollers and checks it against the host:
+#   Cortex-M4F (thumbv7em-none-eabihf, QEMU mps2-an386): f32 plant, f32 controller
+#   Cortex-M0  (thumbv6m-none-eabi,   QEMU microbit):    f32 plant (soft float), I8F24 controller
+# Asserts the targets' trajectory checksums equal the host's (bit for bit; for f32 that is
+# stronger than the stated tolerance of 10 µrad on the final errors, which is checked too),
+# that no panic path and (fixed point) no soft-float routine is reachable from the controller
+# step, and prints the measured cost, sizes and stack. Installs what it needs.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+fw=crates/ce150-firmware
+out=target/firmware
+mkdir -p "$out"
+
+need_apt=()
+command -v qemu-system-arm >/dev/null || need_apt+=(qemu-system-arm)
+
+# Toolchain: rustup targets and llvm-tools when they install, else Debian's Rust + build-std.
+targets=(thumbv7em-none-eabihf thumbv6m-none-eabi)
+if rustup target add "${targets[@]}" >/dev/null 2>&1 && rustup component add llvm-tools >/dev/null 2>&1; then
+  mode=rustup
+  bin="$(rustc --print sysroot)/lib/rustlib/$(rustc -vV | sed -n 's/^host: //p')/bin"
+  objdump="$bin/llvm-objdump"
+  nm="$bin/llvm-nm"
+else
+  mode=build-std
+  [ -x /usr/bin/rustc ] && [ -d /usr/lib/rustlib/src/rust/library ] || need_apt+=(rustc-web cargo-web rust-web-src)
+  command -v ld.lld >/dev/null || need_apt+=(lld)
+  command -v llvm-objdump >/dev/null || need_apt+=(llvm)
+  objdump=llvm-objdump
+  nm=llvm-nm
+fi
+if [ ${#need_apt[@]} -gt 0 ]; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq "${need_apt[@]}" >/dev/null
+fi
+
+build() { # target
+  # From inside the crate, so its .cargo/config.toml (link.x) applies.
+  if [ "$mode" = rustup ]; then
+    (cd "$fw" && cargo build --quiet --release --features target --bin closed-loop --target "$1")
+    echo "$fw/target/$1/release/closed-loop"
+  else
+    (cd "$fw" && RUSTC=/usr/bin/rustc RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR=target-build-std \
+      RUSTFLAGS="-C link-arg=-Tlink.x -C linker=ld.lld" \
+      /usr/bin/cargo build --quiet --release --features target --bin closed-loop --target "$1" \
+      -Zbuild-std=core,compiler_builtins -Zbuild-std-features=compiler-builtins-mem)
+    echo "$fw/target-build-std/$1/release/closed-loop"
+  fi
+}
+
+(cd "$fw" && cargo fmt --check)
+echo "firmware: host reference"
+(cd "$fw" && cargo run --quiet --release --features host --bin host) | tee "$out/host.txt"
+
+field() { # file key
+  grep -o "$2=[^ ]*" "$1" | head -1 | cut -d= -f2
+}
+
+fail=0
+for t in "${targets[@]}"; do
+  elf=$(build "$t")
+  if [ "$t" = thumbv7em-none-eabihf ]; then
+    machine="-machine mps2-an386 -cpu cortex-m4"; scalar=f32; flags=""
+  else
+    machine="-machine microbit -cpu cortex-m0"; scalar=I8F24; flags="--no-float"
+  fi
+  echo "firmware: $t under qemu ($machine)"
+  # -icount shift=0: one instruction per ns of virtual time, so SysTick counts instructions.
+  timeout 300 qemu-system-arm $machine -nographic -monitor none -serial none \
+    -semihosting-config enable=on,target=native -icount shift=0 -kernel "$elf" \
+    | tee "$out/$t.txt"
+  host_line=$(grep "scalar=$scalar " "$out/host.txt")
+  echo "$host_line" > "$out/$t.host.txt"
+  if [ "$(field "$out/$t.txt" checksum)" != "$(field "$out/$t.host.txt" checksum)" ]; then
+    if [ "$scalar" = I8F24 ]; then
+      echo "firmware: $t fixed-point trajectory differs from the host's" >&2; fail=1
+    else
+      echo "firmware: $t f32 checksum differs from the host's (allowed: checking the tolerance)"
+    fi
+  fi
+  python3 - "$out/$t.txt" "$out/$t.host.txt" <<'PY' || fail=1
+import sys
+get = lambda p: [float(v) for v in open(p).read().split("final_error_urad=")[1].split()[0].split(",")]
+t, h = get(sys.argv[1]), get(sys.argv[2])
+bad = [abs(a - b) for a, b in zip(t, h) if abs(a - b) > 10.0]
+print(f"firmware: final errors target {t} host {h} µrad")
+sys.exit(1 if bad else 0)
+PY
+  python3 scripts/firmware_report.py "$objdump" "$nm" "$elf" $flags | tee "$out/$t.report.txt" || fail=1
+done
+
+# The float check must be able to fail: the f32 step does reach soft routines (libm's sqrtf).
+if python3 scripts/firmware_report.py "$objdump" "$nm" "$(build thumbv7em-none-eabihf)" --no-float >/dev/null 2>&1; then
+  echo "firmware: the soft-float check did not flag the f32 build; it proves nothing" >&2; fail=1
+fi
+
+[ "$fail" = 0 ] || { echo "firmware: FAILED" >&2; exit 1; }
+echo "firmware: targets match the host; no panic (and, in fixed point, no float) reachable from the step"

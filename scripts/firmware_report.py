@@ -1,0 +1,90 @@
+#!/usr/bin/env python3
+"""Static checks and sizes of the firmware's controller step, from the linked ELF.
+
+usage: firmware_report.py OBJDUMP NM ELF [--no-float]
+
+Builds the call graph of `ce150_controller_step` from the disassembly (every direct `bl`/`b`
+target, transitively) and fails if any reachable function is a panic path, an indirect call
+(which the graph could not follow), or, with --no-float, a soft-float routine. Prints the
+controller's code size (sum of the reachable functions) and the core's .data/.bss symbols.
+"""
+
+import re
+import subprocess
+import sys
+
+PANIC = re.compile(r"panic|unwrap_failed|expect_failed|rust_begin_unwind|slice_index|_fmt|unreachable")
+# compiler-rt / compiler_builtins soft-float entry points (single and double precision).
+SOFT_FLOAT = re.compile(
+    r"^__aeabi_(f|d|i2f|ui2f|l2f|ul2f|i2d|ui2d|l2d|ul2d|f2|d2|cf|cd)|"
+    r"^__(add|sub|mul|div|neg)(sf|df)3$|^__(eq|ne|lt|le|gt|ge|un)(sf|df)2$|"
+    r"^__(fix|float)(un)?(s|d)?(si|di|sf|df)|^__extendsfdf2$|^__truncdfsf2$|"
+    r"libm|sqrtf?$|^(sin|cos|exp|log|pow)f?$"
+)
+ROOT = "ce150_controller_step"
+
+
+def main() -> int:
+    objdump, nm, elf, *flags = sys.argv[1:]
+    no_float = "--no-float" in flags
+    dis = subprocess.run(
+        [objdump, "-d", "--no-show-raw-insn", "-C", elf], capture_output=True, text=True, check=True
+    ).stdout
+    funcs: dict = {}
+    current = None
+    header = re.compile(r"^[0-9a-f]+ <(.+)>:$")
+    call = re.compile(r"\s(bl|blx|b|b\.w|bx)\s+(?:0x)?[0-9a-f]+ <([^>+]+)(\+0x[0-9a-f]+)?>")
+    indirect = re.compile(r"\sblx\s+r\d+")
+    for line in dis.splitlines():
+        m = header.match(line)
+        if m:
+            current = m.group(1)
+            funcs[current] = {"calls": set(), "indirect": False}
+            continue
+        if current is None:
+            continue
+        c = call.search(line)
+        if c and c.group(2) != current:
+            funcs[current]["calls"].add(c.group(2))
+        if indirect.search(line):
+            funcs[current]["indirect"] = True
+    if ROOT not in funcs:
+        print(f"firmware: {ROOT} not found in {elf}", file=sys.stderr)
+        return 1
+    seen, todo = set(), [ROOT]
+    while todo:
+        f = todo.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        todo.extend(funcs.get(f, {}).get("calls", ()))
+    sizes = {}
+    out = subprocess.run([nm, "-S", "-C", "--size-sort", elf], capture_output=True, text=True, check=True).stdout
+    data = []
+    for line in out.splitlines():
+        parts = line.split(maxsplit=3)
+        if len(parts) == 4:
+            _addr, size, kind, name = parts
+            sizes[name] = int(size, 16)
+            if kind.lower() in ("d", "b") and "ce150_core" in name:
+                data.append((name, int(size, 16)))
+    bad = []
+    for f in sorted(seen):
+        if PANIC.search(f):
+            bad.append(f"panic path reachable from the step: {f}")
+        if funcs.get(f, {}).get("indirect"):
+            bad.append(f"indirect call in {f}: the graph cannot prove what it reaches")
+        if no_float and SOFT_FLOAT.search(f):
+            bad.append(f"soft-float routine reachable from the fixed-point step: {f}")
+    text = sum(sizes.get(f, 0) for f in seen)
+    print(f"reachable_functions={len(seen)} controller_text_bytes={text} "
+          f"core_data_bss_bytes={sum(s for _, s in data)}")
+    for f in sorted(seen, key=lambda f: -sizes.get(f, 0)):
+        print(f"  {sizes.get(f, 0):6d}  {f}")
+    for b in bad:
+        print(f"firmware: {b}", file=sys.stderr)
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
