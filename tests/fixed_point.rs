@@ -41,9 +41,10 @@ fn command_error(name: &str, preset: Preset) -> f64 {
     worst
 }
 
-/// Bound on |u_fixed − u_f64| on the same inputs: 3·10⁻³ MU, 0.3 % of full scale (measured
-/// 2.1·10⁻³ on `nominal`, where σ ≈ 0 and |σ|^½ magnifies rounding; see the README).
-const COMMAND_BOUND: f64 = 3e-3;
+/// Bound on |u_fixed − u_f64| on the same inputs: 10⁻³ MU, 0.1 % of full scale (measured
+/// 3.7·10⁻⁴ on `nominal` and 5.6·10⁻⁴ on `paper-sim`, largest where σ ≈ 0 and |σ|^½ magnifies
+/// rounding).
+const COMMAND_BOUND: f64 = 1e-3;
 
 #[test]
 fn fixed_point_commands_stay_within_the_stated_bound_of_f64() {

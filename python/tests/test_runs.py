@@ -33,6 +33,19 @@ def test_simulate_is_the_cli_bit_for_bit(cli, tmp_path):
     assert np.array_equal(r.phi_disturbance_estimate, log["/controller"]["phi_disturbance_estimate"])
     assert log["/metrics"]["psi_iae"][0] == r.metrics["elevation"]["iae"]
     assert np.array_equal(st["log_time"], np.round(r.t * 1e9).astype(np.uint64))
+    # Schemas as the mcap package sees them: jsonschema, and each message has every field.
+    from mcap.reader import make_reader
+    import json
+    with open(tmp_path / "cli.mcap", "rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary.statistics.message_count == 6 * 61_000 + 1
+    for ch in summary.channels.values():
+        schema = summary.schemas[ch.schema_id]
+        assert schema.encoding == "jsonschema" and ch.message_encoding == "json"
+        props = json.loads(schema.data)["properties"]
+        assert set(props) == set(log[ch.topic]) - {"log_time"}, ch.topic
+        counts = summary.statistics.channel_message_counts[ch.id]
+        assert counts == (1 if ch.topic == "/metrics" else 61_000)
 
 
 def test_to_mcap_round_trips_and_keeps_existing_files(tmp_path):
