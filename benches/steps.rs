@@ -1,0 +1,126 @@
+//! Criterion benchmarks of the inner loops: the controller step (both axes) in f64, f32 and
+//! fixed point, the observer and the sliding law alone, one plant RK4 step, the closed loop per
+//! simulated second of `paper-sim`, and a 1 000-draw sweep. Inputs come from a seeded sequence
+//! and pass through `black_box`, so nothing is constant-folded.
+
+use std::hint::black_box;
+use std::sync::atomic::AtomicUsize;
+
+use ce150_core::{
+    Controller, ControllerConfig, DisturbanceObserver, I8F24, ObserverConfig, Params, Plant,
+    Preset, Scalar, SlidingConfig, SlidingSurface,
+};
+use criterion::{Criterion, criterion_group, criterion_main};
+
+/// 1024 measurement/reference pairs around hover, from a fixed-seed xorshift.
+fn inputs() -> Vec<[f64; 4]> {
+    let mut x = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    (0..1024)
+        .map(|_| [0.2 * next(), 0.5 * next(), 0.3 * next(), 0.6 * next()])
+        .collect()
+}
+
+fn controller_step<S: Scalar>(c: &mut Criterion, name: &str) {
+    let cfg = ControllerConfig::preset(Preset::ActuatorAware, &Params::default());
+    let ctl = Controller::<S>::new(&cfg, 1e-3).unwrap();
+    let data: Vec<[S; 4]> = inputs().iter().map(|v| v.map(S::from_f64)).collect();
+    let mut s = ctl.init([S::ZERO; 2], [S::from_f64(0.56), S::from_f64(0.03)]);
+    let mut i = 0;
+    c.bench_function(&format!("controller step, both axes, {name}"), |b| {
+        b.iter(|| {
+            let d = &data[i & 1023];
+            i += 1;
+            black_box(ctl.step(&mut s, black_box([d[0], d[1]]), black_box([d[2], d[3]])).u)
+        })
+    });
+}
+
+fn parts(c: &mut Criterion) {
+    let data = inputs();
+    let dob = DisturbanceObserver::<f64>::new(&ObserverConfig { l1: 25.0, l2: 10.0 }, 1e-3).unwrap();
+    let mut s = dob.rest_state(0.0);
+    let mut i = 0;
+    c.bench_function("observer step, f64", |b| {
+        b.iter(|| {
+            let d = &data[i & 1023];
+            i += 1;
+            black_box(dob.step(&mut s, black_box(d[0]), black_box(d[1])))
+        })
+    });
+    let smc = SlidingSurface::<f64>::new(&SlidingConfig {
+        alpha: 0.75,
+        boundary_layer: 0.05,
+        ..SlidingConfig::PAPER_ELEVATION
+    })
+    .unwrap();
+    c.bench_function("sliding law, f64", |b| {
+        b.iter(|| {
+            let d = &data[i & 1023];
+            i += 1;
+            black_box(smc.desired_acceleration(black_box(d[0]), black_box(d[1]), black_box(d[2])))
+        })
+    });
+}
+
+fn plant_step<T: nalgebra::RealField + Copy>(c: &mut Criterion, name: &str) {
+    let plant = Plant::<T>::new(Params::default()).unwrap();
+    let data = inputs();
+    let mut x = plant.trimmed_state(0.0, 0.0);
+    let conv = |v: f64| nalgebra::convert::<f64, T>(v);
+    let mut i = 0;
+    c.bench_function(&format!("plant RK4 step, {name}"), |b| {
+        b.iter(|| {
+            let d = &data[i & 1023];
+            i += 1;
+            let u = [conv(0.56 + 0.1 * d[0]), conv(0.03 + 0.1 * d[1])];
+            black_box(plant.step(&mut x, black_box(u), [conv(0.0), conv(0.0)], conv(1e-3)))
+        })
+    });
+}
+
+fn runs(c: &mut Criterion) {
+    let sc = ce150_sim::builtin("paper-sim").unwrap();
+    let one_second = ce150_sim::Scenario {
+        duration: 1.0,
+        ..sc.clone()
+    };
+    c.bench_function("closed loop, paper-sim, per simulated second", |b| {
+        b.iter(|| black_box(ce150_sim::simulate(black_box(&one_second), None).unwrap()))
+    });
+    let forty = ce150_sim::Scenario {
+        duration: 40.0,
+        ..ce150_sim::builtin("nominal").unwrap()
+    };
+    let cfg = ce150_sim::sweep::SweepConfig {
+        n: 1000,
+        uncertainty: 0.3,
+        seed: 0,
+        preset: None,
+        threads: 0,
+    };
+    let mut g = c.benchmark_group("sweep");
+    g.sample_size(10);
+    g.bench_function("1000 draws x 40 s, all cores", |b| {
+        b.iter(|| black_box(ce150_sim::sweep::sweep(&forty, &cfg, &AtomicUsize::new(0), None)))
+    });
+    g.finish();
+}
+
+fn all(c: &mut Criterion) {
+    controller_step::<f64>(c, "f64");
+    controller_step::<f32>(c, "f32");
+    controller_step::<I8F24>(c, "I8F24");
+    parts(c);
+    plant_step::<f64>(c, "f64");
+    plant_step::<f32>(c, "f32");
+    runs(c);
+}
+
+criterion_group!(benches, all);
+criterion_main!(benches);
