@@ -36,14 +36,18 @@ fn controller_step<S: Scalar>(c: &mut Criterion, name: &str) {
         b.iter(|| {
             let d = &data[i & 1023];
             i += 1;
-            black_box(ctl.step(&mut s, black_box([d[0], d[1]]), black_box([d[2], d[3]])).u)
+            black_box(
+                ctl.step(&mut s, black_box([d[0], d[1]]), black_box([d[2], d[3]]))
+                    .u,
+            )
         })
     });
 }
 
 fn parts(c: &mut Criterion) {
     let data = inputs();
-    let dob = DisturbanceObserver::<f64>::new(&ObserverConfig { l1: 25.0, l2: 10.0 }, 1e-3).unwrap();
+    let dob =
+        DisturbanceObserver::<f64>::new(&ObserverConfig { l1: 25.0, l2: 10.0 }, 1e-3).unwrap();
     let mut s = dob.rest_state(0.0);
     let mut i = 0;
     c.bench_function("observer step, f64", |b| {
@@ -107,7 +111,14 @@ fn runs(c: &mut Criterion) {
     let mut g = c.benchmark_group("sweep");
     g.sample_size(10);
     g.bench_function("1000 draws x 40 s, all cores", |b| {
-        b.iter(|| black_box(ce150_sim::sweep::sweep(&forty, &cfg, &AtomicUsize::new(0), None)))
+        b.iter(|| {
+            black_box(ce150_sim::sweep::sweep(
+                &forty,
+                &cfg,
+                &AtomicUsize::new(0),
+                None,
+            ))
+        })
     });
     g.finish();
 }

@@ -179,8 +179,8 @@ def sweep(
     ``Client.get_executor()``, ...). Draw i depends only on (seed, i), so the numbers are the
     same either way.
     """
-    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-        raise ValueError(f"n must be a positive integer (got {n!r})")
+    if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= 10_000_000:
+        raise ValueError(f"n must be an integer in 1..=10000000 (got {n!r})")
     sc = _scenario(scenario)
     p = preset if preset is not None else sc.preset
     if executor is None:

@@ -152,7 +152,7 @@ def test_sweeps_give_the_same_numbers_in_process_and_through_executors():
     assert pickle.loads(pickle.dumps(here)).draws == here.draws
     with pytest.raises(ValueError, match="uncertainty"):
         ce150.sweep(sc, 3, uncertainty=2.0)
-    with pytest.raises(ValueError, match="n must be a positive integer"):
+    with pytest.raises(ValueError, match="n must be an integer in"):
         ce150.sweep(sc, 0)
 
 

@@ -305,8 +305,12 @@ fn cmd_sweep(o: &Opts) -> Result<(), Failure> {
         preset: o.preset()?,
         threads: o.parsed("--threads", 0usize, "a count")?,
     };
-    if cfg.n == 0 {
-        return Err(Usage("-n must be at least 1".into()));
+    if cfg.n == 0 || cfg.n > ce150_sim::sweep::MAX_DRAWS {
+        return Err(Usage(format!(
+            "-n must be in 1..={} (got {})",
+            ce150_sim::sweep::MAX_DRAWS,
+            cfg.n
+        )));
     }
     if !(0.0..=0.9).contains(&cfg.uncertainty) {
         return Err(Usage(format!(

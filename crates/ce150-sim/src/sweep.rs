@@ -14,6 +14,9 @@ use crate::rng::Rng;
 use crate::scenario::Scenario;
 use crate::simulate::{SimError, controller_config, simulate_with};
 
+/// Most draws a sweep may ask for.
+pub const MAX_DRAWS: usize = 10_000_000;
+
 /// How to sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SweepConfig {
@@ -124,7 +127,7 @@ pub fn run_range(
     }
     .min(range.len().max(1));
     let next = AtomicUsize::new(range.start);
-    let out = Mutex::new(Vec::with_capacity(range.len()));
+    let out = Mutex::new(Vec::with_capacity(range.len().min(1 << 16)));
     let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     std::thread::scope(|s| {
         for _ in 0..threads {
@@ -161,7 +164,7 @@ pub fn sweep(
     done: &AtomicUsize,
     cancel: Option<&AtomicBool>,
 ) -> SweepResult {
-    let draws = run_range(sc, cfg, 0..cfg.n, done, cancel);
+    let draws = run_range(sc, cfg, 0..cfg.n.min(MAX_DRAWS), done, cancel);
     SweepResult {
         cancelled: draws.len() < cfg.n,
         requested: cfg.n,

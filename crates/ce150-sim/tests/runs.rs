@@ -299,3 +299,43 @@ fn the_sweep_command_reports_distributions_and_the_worst_draw() {
     let strip = |s: &str| s.lines().skip(1).map(String::from).collect::<Vec<_>>();
     assert_eq!(strip(&stdout), strip(&again));
 }
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_a_sweep_within_a_second_and_reports_the_draws_so_far() {
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let dir = support::fresh_dir("sweep-sigint");
+    let child = Command::new(env!("CARGO_BIN_EXE_ce150-sim"))
+        .current_dir(&dir)
+        .args(["sweep", "paper-sim", "-n", "100000", "--csv", "d.csv"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(700));
+    let t = Instant::now();
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let out = child.wait_with_output().unwrap();
+    assert!(t.elapsed() < Duration::from_secs(1), "{:?}", t.elapsed());
+    let (stdout, stderr) = support::text(&out);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted after"), "{stderr}");
+    // The draws finished before the signal are reported, and their CSV is complete.
+    let done: usize = stdout
+        .split(" of 100000 draws")
+        .next()
+        .and_then(|s| s.rsplit(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{stdout}"));
+    assert!(done > 0 && done < 100_000, "{done}");
+    assert!(stdout.contains("| elevation | IAE [°s] |"));
+    let csv = std::fs::read_to_string(dir.join("d.csv")).unwrap();
+    assert_eq!(csv.lines().count(), done + 1);
+}
