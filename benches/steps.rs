@@ -26,13 +26,13 @@ fn inputs() -> Vec<[f64; 4]> {
         .collect()
 }
 
-fn controller_step<S: Scalar>(c: &mut Criterion, name: &str) {
-    let cfg = ControllerConfig::preset(Preset::ActuatorAware, &Params::default());
+fn controller_step<S: Scalar>(c: &mut Criterion, name: &str, preset: Preset) {
+    let cfg = ControllerConfig::preset(preset, &Params::default());
     let ctl = Controller::<S>::new(&cfg, 1e-3).unwrap();
     let data: Vec<[S; 4]> = inputs().iter().map(|v| v.map(S::from_f64)).collect();
     let mut s = ctl.init([S::ZERO; 2], [S::from_f64(0.56), S::from_f64(0.03)]);
     let mut i = 0;
-    c.bench_function(&format!("controller step, both axes, {name}"), |b| {
+    c.bench_function(&format!("controller step, both axes, {name}, {}", preset.name()), |b| {
         b.iter(|| {
             let d = &data[i & 1023];
             i += 1;
@@ -124,9 +124,11 @@ fn runs(c: &mut Criterion) {
 }
 
 fn all(c: &mut Criterion) {
-    controller_step::<f64>(c, "f64");
-    controller_step::<f32>(c, "f32");
-    controller_step::<I8F24>(c, "I8F24");
+    for p in [Preset::Paper, Preset::ActuatorAware] {
+        controller_step::<f64>(c, "f64", p);
+        controller_step::<f32>(c, "f32", p);
+        controller_step::<I8F24>(c, "I8F24", p);
+    }
     parts(c);
     plant_step::<f64>(c, "f64");
     plant_step::<f32>(c, "f32");
