@@ -32,16 +32,19 @@ fn controller_step<S: Scalar>(c: &mut Criterion, name: &str, preset: Preset) {
     let data: Vec<[S; 4]> = inputs().iter().map(|v| v.map(S::from_f64)).collect();
     let mut s = ctl.init([S::ZERO; 2], [S::from_f64(0.56), S::from_f64(0.03)]);
     let mut i = 0;
-    c.bench_function(&format!("controller step, both axes, {name}, {}", preset.name()), |b| {
-        b.iter(|| {
-            let d = &data[i & 1023];
-            i += 1;
-            black_box(
-                ctl.step(&mut s, black_box([d[0], d[1]]), black_box([d[2], d[3]]))
-                    .u,
-            )
-        })
-    });
+    c.bench_function(
+        &format!("controller step, both axes, {name}, {}", preset.name()),
+        |b| {
+            b.iter(|| {
+                let d = &data[i & 1023];
+                i += 1;
+                black_box(
+                    ctl.step(&mut s, black_box([d[0], d[1]]), black_box([d[2], d[3]]))
+                        .u,
+                )
+            })
+        },
+    );
 }
 
 fn parts(c: &mut Criterion) {
@@ -97,6 +100,17 @@ fn runs(c: &mut Criterion) {
     c.bench_function("closed loop, paper-sim, per simulated second", |b| {
         b.iter(|| black_box(ce150_sim::simulate(black_box(&one_second), None).unwrap()))
     });
+    let nominal40 = ce150_sim::Scenario {
+        duration: 40.0,
+        preset: Preset::Paper,
+        ..ce150_sim::builtin("nominal").unwrap()
+    };
+    let mut g = c.benchmark_group("closed loop");
+    g.sample_size(20);
+    g.bench_function("nominal, 40 s, paper preset (the comparison's loop)", |b| {
+        b.iter(|| black_box(ce150_sim::simulate(black_box(&nominal40), None).unwrap()))
+    });
+    g.finish();
     let forty = ce150_sim::Scenario {
         duration: 40.0,
         ..ce150_sim::builtin("nominal").unwrap()

@@ -42,19 +42,32 @@ fn count_controller<S: Scalar>(ctl: &Controller<S>, data: &[[S; 4]]) -> S {
 #[inline(never)]
 fn count_observer(dob: &DisturbanceObserver<f64>, data: &[[f64; 4]]) -> f64 {
     let mut s = dob.rest_state(0.0);
-    data.iter().map(|d| dob.step(&mut s, d[0], d[1]).disturbance).sum()
+    data.iter()
+        .map(|d| dob.step(&mut s, d[0], d[1]).disturbance)
+        .sum()
 }
 
 #[inline(never)]
 fn count_sliding(smc: &SlidingSurface<f64>, data: &[[f64; 4]]) -> f64 {
-    data.iter().map(|d| smc.desired_acceleration(d[0], d[1], d[2]).1).sum()
+    data.iter()
+        .map(|d| smc.desired_acceleration(d[0], d[1], d[2]).1)
+        .sum()
 }
 
 #[inline(never)]
-fn count_plant<T: nalgebra::RealField + Copy>(plant: &Plant<T>, x: &mut PlantState<T>, data: &[[f64; 4]]) {
+fn count_plant<T: nalgebra::RealField + Copy>(
+    plant: &Plant<T>,
+    x: &mut PlantState<T>,
+    data: &[[f64; 4]],
+) {
     let c = |v: f64| nalgebra::convert::<f64, T>(v);
     for d in data {
-        plant.step(x, [c(0.56 + 0.1 * d[0]), c(0.03 + 0.1 * d[1])], [c(0.0), c(0.0)], c(1e-3));
+        plant.step(
+            x,
+            [c(0.56 + 0.1 * d[0]), c(0.03 + 0.1 * d[1])],
+            [c(0.0), c(0.0)],
+            c(1e-3),
+        );
     }
 }
 
@@ -81,7 +94,8 @@ fn main() {
             black_box(count_controller(&ctl, &convert::<I8F24>(&data)));
         }
         "observer_f64" => {
-            let dob = DisturbanceObserver::new(&ObserverConfig { l1: 25.0, l2: 10.0 }, 1e-3).unwrap();
+            let dob =
+                DisturbanceObserver::new(&ObserverConfig { l1: 25.0, l2: 10.0 }, 1e-3).unwrap();
             black_box(count_observer(&dob, &data));
         }
         "sliding_f64" => {

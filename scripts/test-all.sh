@@ -16,6 +16,9 @@ cargo clippy --workspace --all-targets --quiet -- -D warnings
 echo "== cargo test"
 cargo test --workspace
 
+echo "== instruction counts (Callgrind, 10 % regression bound)"
+bash scripts/check-instructions.sh
+
 echo "== no_std targets"
 bash scripts/check-no-std.sh
 

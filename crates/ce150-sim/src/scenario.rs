@@ -260,6 +260,42 @@ impl DisturbanceSignal {
     }
 }
 
+/// [`DisturbanceSignal::at`] remembering its last three times: RK4 asks for t, t + h/2 twice
+/// and t + h, and the next sample starts at that t + h, so a sample costs two evaluations
+/// instead of five (the gusts' sines are a third of a `paper-sim` run otherwise). Same values,
+/// bit for bit.
+#[derive(Debug)]
+pub struct MemoDisturbance<'a> {
+    signal: &'a DisturbanceSignal,
+    seen: core::cell::Cell<[(f64, [f64; 2]); 3]>,
+    next: core::cell::Cell<usize>,
+}
+
+impl<'a> MemoDisturbance<'a> {
+    /// Wraps `signal`.
+    pub fn new(signal: &'a DisturbanceSignal) -> Self {
+        Self {
+            signal,
+            seen: core::cell::Cell::new([(f64::NAN, [0.0; 2]); 3]),
+            next: core::cell::Cell::new(0),
+        }
+    }
+
+    /// The disturbance at `t`, rad/s².
+    pub fn at(&self, t: f64) -> [f64; 2] {
+        let mut seen = self.seen.get();
+        if let Some(e) = seen.iter().find(|e| e.0 == t) {
+            return e.1;
+        }
+        let v = self.signal.at(t);
+        let i = self.next.get();
+        seen[i] = (t, v);
+        self.seen.set(seen);
+        self.next.set((i + 1) % 3);
+        v
+    }
+}
+
 impl Disturbance {
     /// Value at time `t` of the deterministic terms, rad/s² (noise: 0, see
     /// [`DisturbanceSignal`]).

@@ -10,7 +10,7 @@ use ce150_core::{
 
 use crate::gains::{self, NotInLaw};
 use crate::rng::Rng;
-use crate::scenario::{DisturbanceSignal, Initial, Scenario};
+use crate::scenario::{DisturbanceSignal, Initial, MemoDisturbance, Scenario};
 use crate::validate::Invalid;
 
 /// Every recorded signal, one entry per controller sample.
@@ -147,7 +147,8 @@ pub fn simulate_in<S: Scalar>(
     let mut tr = Trace::with_capacity(n);
     let mut noise = Rng::new(sc.sensor.seed);
     let (qz, sd) = (sc.sensor.quantization, sc.sensor.noise_std);
-    let dist = DisturbanceSignal::new(sc);
+    let signal = DisturbanceSignal::new(sc);
+    let dist = MemoDisturbance::new(&signal);
     for k in 0..n {
         if k % 1000 == 0 && cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             return Err(SimError::Cancelled(k));
