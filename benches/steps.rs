@@ -12,18 +12,9 @@ use ce150_core::{
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 
-/// 1024 measurement/reference pairs around hover, from a fixed-seed xorshift.
+/// 1024 measurement/reference quadruples around hover.
 fn inputs() -> Vec<[f64; 4]> {
-    let mut x = 0x9E37_79B9_7F4A_7C15u64;
-    let mut next = || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
-    (0..1024)
-        .map(|_| [0.2 * next(), 0.5 * next(), 0.3 * next(), 0.6 * next()])
-        .collect()
+    ce150_suite::seeded_inputs(1024)
 }
 
 fn controller_step<S: Scalar>(c: &mut Criterion, name: &str, preset: Preset) {

@@ -13,16 +13,7 @@ use ce150_core::{
 const N: usize = 10_000;
 
 fn inputs() -> Vec<[f64; 4]> {
-    let mut x = 0x9E37_79B9_7F4A_7C15u64;
-    let mut next = || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
-    (0..N)
-        .map(|_| [0.2 * next(), 0.5 * next(), 0.3 * next(), 0.6 * next()])
-        .collect()
+    ce150_suite::seeded_inputs(N)
 }
 
 fn convert<S: Scalar>(data: &[[f64; 4]]) -> Vec<[S; 4]> {

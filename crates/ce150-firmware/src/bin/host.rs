@@ -1,29 +1,23 @@
 //! The firmware's scenario on the build machine: the reference the QEMU runs must match.
-use ce150_core::{ConfigError, I8F24};
-use ce150_firmware::{controller, run};
+use ce150_core::{ConfigError, I8F24, Scalar};
+use ce150_firmware::{Bits, controller, run};
 
-fn main() -> Result<(), ConfigError> {
-    let f = run(
-        &controller::<f32>()?,
+fn report<S: Scalar + Bits>(name: &str) -> Result<(), ConfigError> {
+    let s = run(
+        &controller::<S>()?,
         |_, _, _| {},
         |c, s, y, r| c.step(s, y, r).u,
     )?;
     println!(
-        "scalar=f32 checksum={:08x} final_error_urad={:.3},{:.3}",
-        f.checksum,
-        f.final_error[0] * 1e6,
-        f.final_error[1] * 1e6
-    );
-    let x = run(
-        &controller::<I8F24>()?,
-        |_, _, _| {},
-        |c, s, y, r| c.step(s, y, r).u,
-    )?;
-    println!(
-        "scalar=I8F24 checksum={:08x} final_error_urad={:.3},{:.3}",
-        x.checksum,
-        x.final_error[0] * 1e6,
-        x.final_error[1] * 1e6
+        "scalar={name} checksum={:08x} final_error_urad={:.3},{:.3}",
+        s.checksum,
+        s.final_error[0] * 1e6,
+        s.final_error[1] * 1e6
     );
     Ok(())
+}
+
+fn main() -> Result<(), ConfigError> {
+    report::<f32>("f32")?;
+    report::<I8F24>("I8F24")
 }
