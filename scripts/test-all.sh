@@ -25,5 +25,8 @@ bash scripts/check-no-std.sh
 echo "== firmware under QEMU"
 bash scripts/check-firmware.sh
 
+echo "== fuzz (libFuzzer, 15 s per target)"
+bash scripts/fuzz.sh
+
 echo "== Python"
 bash scripts/test-python.sh

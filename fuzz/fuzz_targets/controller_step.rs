@@ -1,0 +1,38 @@
+//! Arbitrary bytes as a preset, a scalar type and a sequence of (ψ, φ, ψ_ref, φ_ref) samples (any
+//! f64 bit pattern): the step must not panic and every command must be finite and in ±1 MU.
+#![no_main]
+
+use ce150_core::{Controller, ControllerConfig, I8F24, Params, Preset, Scalar};
+use libfuzzer_sys::fuzz_target;
+
+fn run<S: Scalar>(p: Preset, data: &[u8]) {
+    let cfg = ControllerConfig::preset(p, &Params::default());
+    let ctl = Controller::<S>::new(&cfg, 1e-3).expect("presets are valid");
+    let mut s = ctl.init([S::ZERO; 2], [S::ZERO; 2]);
+    for chunk in data.chunks_exact(32) {
+        let v: [f64; 4] = core::array::from_fn(|i| {
+            f64::from_le_bytes(chunk[8 * i..8 * i + 8].try_into().expect("8 bytes"))
+        });
+        let c = S::from_f64;
+        let out = ctl.step(&mut s, [c(v[0]), c(v[1])], [c(v[2]), c(v[3])]);
+        for u in out.u {
+            let u = u.to_f64();
+            assert!(
+                u.is_finite() && u.abs() <= 1.0,
+                "{p:?}: u = {u} after {v:?}"
+            );
+        }
+    }
+}
+
+fuzz_target!(|data: &[u8]| {
+    let Some((&head, rest)) = data.split_first() else {
+        return;
+    };
+    let p = Preset::ALL[(head & 3) as usize];
+    match (head >> 2) % 3 {
+        0 => run::<f64>(p, rest),
+        1 => run::<f32>(p, rest),
+        _ => run::<I8F24>(p, rest),
+    }
+});

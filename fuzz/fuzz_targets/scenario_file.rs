@@ -1,0 +1,26 @@
+//! Arbitrary text as a scenario file: parsing returns a scenario or a one-line error naming the
+//! file, never panics; a parsed scenario validates and (kept short) runs.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    match ce150_sim::file::parse(text, "fuzz.toml", "fuzz") {
+        Ok(mut sc) => {
+            sc.validate(&ce150_core::Params::default())
+                .expect("parse validates");
+            sc.duration = sc.duration.min(0.05);
+            let _ = ce150_sim::simulate(&sc, None);
+        }
+        Err(e) => {
+            let line = e.to_string();
+            assert!(
+                line.starts_with("fuzz.toml") && !line.contains('\n'),
+                "{line}"
+            );
+        }
+    }
+});
