@@ -207,7 +207,16 @@ impl std::fmt::Display for LogError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Self::Output(e) => write!(f, "{e}"),
-            Self::Mcap(p, e) => write!(f, "cannot write {}: {e}", p.display()),
+            Self::Mcap(p, e) => {
+                // The mcap error says what failed; its sources say why (disk full, ...).
+                write!(f, "cannot write {}: {e}", p.display())?;
+                let mut cause = std::error::Error::source(e);
+                while let Some(c) = cause {
+                    write!(f, ": {c}")?;
+                    cause = c.source();
+                }
+                Ok(())
+            }
             Self::Cancelled => write!(f, "cancelled; no log written"),
         }
     }
@@ -411,10 +420,22 @@ pub fn write_log(
     ctx: &LogContext<'_>,
     cancel: Option<&AtomicBool>,
 ) -> Result<PathBuf, LogError> {
-    let mut f = AtomicFile::create(path, force).map_err(LogError::Output)?;
+    let f = AtomicFile::create(path, force).map_err(LogError::Output)?;
+    write_log_to(f, tr, ctx, cancel)
+}
+
+/// Writes the log into `f`, opened beforehand (so an unwritable target fails before the run),
+/// and moves it into place.
+pub fn write_log_to(
+    mut f: AtomicFile,
+    tr: &Trace,
+    ctx: &LogContext<'_>,
+    cancel: Option<&AtomicBool>,
+) -> Result<PathBuf, LogError> {
+    let path = f.target().to_path_buf();
     match write_mcap(f.writer(), tr, ctx, cancel) {
         Ok(()) => f.commit().map_err(LogError::Output),
-        Err(Ok(e)) => Err(LogError::Mcap(path.to_path_buf(), e)),
+        Err(Ok(e)) => Err(LogError::Mcap(path, e)),
         Err(Err(())) => Err(LogError::Cancelled),
     }
 }

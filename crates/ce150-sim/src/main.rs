@@ -237,12 +237,17 @@ fn cmd_run(o: &Opts) -> Result<(), Failure> {
             "mcap",
         ))
     };
-    // Refuse before the run, not after it.
+    // Refuse before the run, not after it: an existing target, or one that cannot be created.
     refuse_existing(out.as_deref(), force)?;
+    let file = out
+        .as_deref()
+        .map(|p| output::AtomicFile::create(p, force))
+        .transpose()
+        .map_err(|e| Runtime(e.to_string()))?;
     let (tr, m) = run_metrics(&sc, Some(preset))?;
     println!("scenario {}: {}", sc.name, sc.description);
     print!("{}", report::markdown(&report::rows(preset.name(), &m)));
-    if let Some(p) = out {
+    if let Some(file) = file {
         let nominal = Params::default();
         let plant = sc.plant_params(&nominal);
         let ctx = LogContext {
@@ -252,7 +257,7 @@ fn cmd_run(o: &Opts) -> Result<(), Failure> {
             plant: &plant,
             metrics: &m,
         };
-        match ce150_sim::log::write_log(&p, force, &tr, &ctx, Some(&CANCEL)) {
+        match ce150_sim::log::write_log_to(file, &tr, &ctx, Some(&CANCEL)) {
             Ok(p) => println!("log: {} ({} samples)", p.display(), tr.len()),
             Err(LogError::Cancelled) => {
                 return Err(Cancelled("interrupted; no log written".into()));

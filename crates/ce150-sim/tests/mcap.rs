@@ -240,3 +240,42 @@ fn an_interrupted_run_leaves_no_file_and_no_temporary() {
         );
     }
 }
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_or_a_read_only_place_gives_a_clear_error_and_no_file() {
+    use std::process::Command;
+    let dir = support::fresh_dir("mcap-full");
+    // A full disk, as the writer sees it: a 100 KiB file-size limit (RLIMIT_FSIZE) with
+    // SIGXFSZ ignored, so writes fail with EFBIG part-way through the log.
+    let exe = env!("CARGO_BIN_EXE_ce150-sim");
+    let out = Command::new("bash")
+        .current_dir(&dir)
+        .args([
+            "-c",
+            &format!("trap '' XFSZ; ulimit -f 100; exec '{exe}' run nominal --out log.mcap"),
+        ])
+        .output()
+        .unwrap();
+    let (_, stderr) = support::text(&out);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("cannot write log.mcap") && stderr.contains("File too large"),
+        "{stderr}"
+    );
+    assert!(
+        support::entries(&dir).is_empty(),
+        "{:?}",
+        support::entries(&dir)
+    );
+    // A place nothing can be created in, even by root (sysfs): refused before the run.
+    let out = support::cli_in(&dir, &["run", "nominal", "--out", "/sys/ce150-test.mcap"]);
+    let (stdout, stderr) = support::text(&out);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stdout.is_empty(), "failed before running: {stdout}");
+    assert!(
+        stderr.starts_with("ce150-sim: cannot write /sys/ce150-test.mcap: "),
+        "{stderr}"
+    );
+}
