@@ -156,6 +156,9 @@ pub fn simulate_in<S: Scalar>(
         let t = k as f64 * sc.dt;
         let r = sc.reference_at(t);
         let x = s.plant;
+        // The loop's own clock, so the recorded disturbance is the one its first RK4 stage
+        // used (and the memo answers without another evaluation).
+        let t_loop = s.t;
         let mut measured = [0.0; 2];
         let out = lp.step(
             &mut s,
@@ -178,7 +181,7 @@ pub fn simulate_in<S: Scalar>(
         // Recorded: the state this sample measured, before the plant step.
         tr.t.push(t);
         tr.fault.push(out.fault);
-        let d = dist.at(t);
+        let d = dist.at(t_loop);
         for i in 0..2 {
             let a = &out.axes[i];
             tr.measured[i].push(measured[i]);
