@@ -213,7 +213,7 @@ impl DisturbanceSignal {
     pub fn new(sc: &Scenario) -> Self {
         let n = sc.samples() + 2;
         let noise = std::array::from_fn(|axis| {
-            let mut sum = vec![0.0; 0];
+            let mut sum = Vec::new();
             for d in &sc.disturbance[axis] {
                 if let Disturbance::Noise {
                     std,
