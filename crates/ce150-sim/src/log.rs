@@ -303,19 +303,28 @@ fn params_map(p: &Params) -> BTreeMap<String, String> {
     m
 }
 
+/// Why [`write_mcap`] stopped.
+#[derive(Debug)]
+pub enum Interrupted {
+    /// The MCAP writer failed.
+    Mcap(mcap::McapError),
+    /// `cancel` was set.
+    Cancelled,
+}
+
 /// Writes `trace` as MCAP into `w`; `cancel` is checked every 1000 samples.
 pub fn write_mcap<W: Write + Seek>(
     w: W,
     tr: &Trace,
     ctx: &LogContext<'_>,
     cancel: Option<&AtomicBool>,
-) -> Result<(), Result<mcap::McapError, ()>> {
+) -> Result<(), Interrupted> {
     let mut out = mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))
         .profile("")
         .library(concat!("ce150-sim ", env!("CARGO_PKG_VERSION")))
         .create(w)
-        .map_err(Ok)?;
+        .map_err(Interrupted::Mcap)?;
     let sc = ctx.scenario;
     let scenario_meta: BTreeMap<String, String> = [
         ("name", sc.name.clone()),
@@ -334,7 +343,7 @@ pub fn write_mcap<W: Write + Seek>(
         name: "scenario".into(),
         metadata: scenario_meta,
     })
-    .map_err(Ok)?;
+    .map_err(Interrupted::Mcap)?;
     for (name, p) in [
         ("nominal_parameters", ctx.nominal),
         ("plant_parameters", ctx.plant),
@@ -343,7 +352,7 @@ pub fn write_mcap<W: Write + Seek>(
             name: name.into(),
             metadata: params_map(p),
         })
-        .map_err(Ok)?;
+        .map_err(Interrupted::Mcap)?;
     }
     let none = BTreeMap::new();
     let mut channels = Vec::with_capacity(TOPICS.len());
@@ -354,20 +363,23 @@ pub fn write_mcap<W: Write + Seek>(
                 "jsonschema",
                 schema(t).as_bytes(),
             )
-            .map_err(Ok)?;
-        channels.push(out.add_channel(sid, t.name, "json", &none).map_err(Ok)?);
+            .map_err(Interrupted::Mcap)?;
+        channels.push(
+            out.add_channel(sid, t.name, "json", &none)
+                .map_err(Interrupted::Mcap)?,
+        );
     }
     let msid = out
         .add_schema("metrics", "jsonschema", metrics_schema().as_bytes())
-        .map_err(Ok)?;
+        .map_err(Interrupted::Mcap)?;
     let mch = out
         .add_channel(msid, METRICS_TOPIC, "json", &none)
-        .map_err(Ok)?;
+        .map_err(Interrupted::Mcap)?;
     let mut buf = String::with_capacity(512);
     let mut last_ns = 0;
     for k in 0..tr.len() {
         if k % 1000 == 0 && cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-            return Err(Err(()));
+            return Err(Interrupted::Cancelled);
         }
         let ns = (tr.t[k] * 1e9).round() as u64;
         last_ns = ns;
@@ -382,7 +394,7 @@ pub fn write_mcap<W: Write + Seek>(
                 },
                 buf.as_bytes(),
             )
-            .map_err(Ok)?;
+            .map_err(Interrupted::Mcap)?;
         }
     }
     let mut flat = BTreeMap::new();
@@ -402,13 +414,13 @@ pub fn write_mcap<W: Write + Seek>(
         },
         serde_json::Value::Object(json).to_string().as_bytes(),
     )
-    .map_err(Ok)?;
+    .map_err(Interrupted::Mcap)?;
     out.write_metadata(&mcap::records::Metadata {
         name: "metrics".into(),
         metadata: flat,
     })
-    .map_err(Ok)?;
-    out.finish().map_err(Ok)?;
+    .map_err(Interrupted::Mcap)?;
+    out.finish().map_err(Interrupted::Mcap)?;
     Ok(())
 }
 
@@ -435,7 +447,7 @@ pub fn write_log_to(
     let path = f.target().to_path_buf();
     match write_mcap(f.writer(), tr, ctx, cancel) {
         Ok(()) => f.commit().map_err(LogError::Output),
-        Err(Ok(e)) => Err(LogError::Mcap(path, e)),
-        Err(Err(())) => Err(LogError::Cancelled),
+        Err(Interrupted::Mcap(e)) => Err(LogError::Mcap(path, e)),
+        Err(Interrupted::Cancelled) => Err(LogError::Cancelled),
     }
 }
