@@ -37,16 +37,22 @@ if [ ${#need_apt[@]} -gt 0 ]; then
 fi
 
 build() { # target
-  # From inside the crate, so its .cargo/config.toml (link.x) applies.
+  # From inside the crate, so its .cargo/config.toml (link.x) applies. The M0 build optimises
+  # for size (opt-level "z": 3.8 KB of controller code instead of 12.7 KB at 3, for 10 % more
+  # instructions), as a 256 KiB-flash part would.
+  local opt=3
+  [ "$1" = thumbv6m-none-eabi ] && opt=z
+  export CARGO_PROFILE_RELEASE_OPT_LEVEL=$opt
   if [ "$mode" = rustup ]; then
-    (cd "$fw" && cargo build --quiet --release --features target --bin closed-loop --target "$1")
-    echo "$fw/target/$1/release/closed-loop"
+    (cd "$fw" && cargo build --quiet --release --features target --bin closed-loop --target "$1" \
+      --target-dir "target/opt-$opt")
+    echo "$fw/target/opt-$opt/$1/release/closed-loop"
   else
-    (cd "$fw" && RUSTC=/usr/bin/rustc RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR=target-build-std \
+    (cd "$fw" && RUSTC=/usr/bin/rustc RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR="target-build-std/opt-$opt" \
       RUSTFLAGS="-C link-arg=-Tlink.x -C linker=ld.lld" \
       /usr/bin/cargo build --quiet --release --features target --bin closed-loop --target "$1" \
       -Zbuild-std=core,compiler_builtins -Zbuild-std-features=compiler-builtins-mem)
-    echo "$fw/target-build-std/$1/release/closed-loop"
+    echo "$fw/target-build-std/opt-$opt/$1/release/closed-loop"
   fi
 }
 

@@ -4,8 +4,10 @@
 usage: firmware_report.py OBJDUMP NM ELF [--no-float]
 
 Builds the call graph of `ce150_controller_step` from the disassembly (every direct `bl`/`b`
-target, transitively) and fails if any reachable function is a panic path, an indirect call
-(which the graph could not follow), or, with --no-float, a soft-float routine. Prints the
+target, and every function address in a function's literal pool, which is how size-optimised
+Thumb code calls through a register), transitively, and fails if any reachable function is a
+panic path, makes an indirect call whose target is not such a constant, or, with --no-float,
+is a soft-float routine. Prints the
 controller's code size (sum of the reachable functions) and the core's .data/.bss symbols.
 """
 
@@ -31,15 +33,18 @@ def main() -> int:
         [objdump, "-d", "--no-show-raw-insn", "-C", elf], capture_output=True, text=True, check=True
     ).stdout
     funcs: dict = {}
+    starts: dict = {}
     current = None
-    header = re.compile(r"^[0-9a-f]+ <(.+)>:$")
+    header = re.compile(r"^([0-9a-f]+) <(.+)>:$")
+    word = re.compile(r"\s\.word\s+0x([0-9a-f]+)")
     call = re.compile(r"\s(bl|blx|b|b\.w|bx)\s+(?:0x)?[0-9a-f]+ <([^>+]+)(\+0x[0-9a-f]+)?>")
     indirect = re.compile(r"\sblx\s+r\d+")
     for line in dis.splitlines():
         m = header.match(line)
         if m:
-            current = m.group(1)
-            funcs[current] = {"calls": set(), "indirect": False}
+            current = m.group(2)
+            starts[int(m.group(1), 16)] = current
+            funcs[current] = {"calls": set(), "indirect": False, "words": set()}
             continue
         if current is None:
             continue
@@ -48,6 +53,15 @@ def main() -> int:
             funcs[current]["calls"].add(c.group(2))
         if indirect.search(line):
             funcs[current]["indirect"] = True
+        w = word.search(line)
+        if w:
+            funcs[current]["words"].add(int(w.group(1), 16) & ~1)
+    # Literal-pool constants that are function addresses are callees (blx through a register).
+    for f in funcs.values():
+        pool = {starts[a] for a in f["words"] if a in starts}
+        f["calls"] |= pool
+        if f["indirect"] and pool:
+            f["indirect"] = False
     if ROOT not in funcs:
         print(f"firmware: {ROOT} not found in {elf}", file=sys.stderr)
         return 1
