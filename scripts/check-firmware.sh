@@ -17,7 +17,9 @@ command -v qemu-system-arm >/dev/null || need_apt+=(qemu-system-arm)
 
 # Toolchain: rustup targets and llvm-tools when they install, else Debian's Rust + build-std.
 targets=(thumbv7em-none-eabihf thumbv6m-none-eabi)
-if rustup target add "${targets[@]}" >/dev/null 2>&1 && rustup component add llvm-tools >/dev/null 2>&1; then
+# CE150_USE_BUILD_STD=1 exercises the fallback where rustup works.
+if [ -z "${CE150_USE_BUILD_STD:-}" ] && rustup target add "${targets[@]}" >/dev/null 2>&1 &&
+  rustup component add llvm-tools >/dev/null 2>&1; then
   mode=rustup
   bin="$(rustc --print sysroot)/lib/rustlib/$(rustc -vV | sed -n 's/^host: //p')/bin"
   objdump="$bin/llvm-objdump"

@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 targets=(thumbv7em-none-eabihf thumbv6m-none-eabi)
 crate=checks/no-std
 
-if rustup target add "${targets[@]}" >/dev/null 2>&1; then
+# CE150_USE_BUILD_STD=1 exercises the fallback where rustup works.
+if [ -z "${CE150_USE_BUILD_STD:-}" ] && rustup target add "${targets[@]}" >/dev/null 2>&1; then
   for t in "${targets[@]}"; do
     echo "no_std: building for $t (rustup target)"
     cargo build --quiet --release --manifest-path "$crate/Cargo.toml" --target "$t"

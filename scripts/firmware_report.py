@@ -11,7 +11,9 @@ is a soft-float routine. Prints the
 controller's code size (sum of the reachable functions) and the core's .data/.bss symbols.
 """
 
+import bisect
 import re
+import struct
 import subprocess
 import sys
 
@@ -21,9 +23,30 @@ SOFT_FLOAT = re.compile(
     r"^__aeabi_(f|d|i2f|ui2f|l2f|ul2f|i2d|ui2d|l2d|ul2d|f2|d2|cf|cd)|"
     r"^__(add|sub|mul|div|neg)(sf|df)3$|^__(eq|ne|lt|le|gt|ge|un)(sf|df)2$|"
     r"^__(fix|float)(un)?(s|d)?(si|di|sf|df)|^__extendsfdf2$|^__truncdfsf2$|"
-    r"libm|sqrtf?$|^(sin|cos|exp|log|pow)f?$"
+    r"^<?libm::|^sqrtf?$|^(sin|cos|exp|log|pow)f?$"
 )
 ROOT = "ce150_controller_step"
+
+
+def words_at(elf: str):
+    """A reader of 32-bit little-endian words at virtual addresses of an ELF32 file's
+    allocated sections (where literal pools live)."""
+    data = open(elf, "rb").read()
+    shoff, = struct.unpack_from("<I", data, 0x20)
+    shentsize, shnum = struct.unpack_from("<HH", data, 0x2E)
+    sections = []
+    for i in range(shnum):
+        _, typ, flags, addr, off, size = struct.unpack_from("<IIIIII", data, shoff + i * shentsize)
+        if flags & 2 and typ == 1:  # SHF_ALLOC, SHT_PROGBITS
+            sections.append((addr, off, size))
+
+    def read(addr: int):
+        for a, off, size in sections:
+            if a <= addr and addr + 4 <= a + size:
+                return struct.unpack_from("<I", data, off + addr - a)[0]
+        return None
+
+    return read
 
 
 def main() -> int:
@@ -37,26 +60,44 @@ def main() -> int:
     current = None
     header = re.compile(r"^([0-9a-f]+) <(.+)>:$")
     word = re.compile(r"\s\.word\s+0x([0-9a-f]+)")
-    call = re.compile(r"\s(bl|blx|b|b\.w|bx)\s+(?:0x)?[0-9a-f]+ <([^>+]+)(\+0x[0-9a-f]+)?>")
+    # `ldr rN, [pc, #k] @ 0xADDR`: a literal-pool load; the word at ADDR may be a callee.
+    literal = re.compile(r"\sldr(?:\.w)?\s+r\d+, \[pc, #-?(?:0x)?[0-9a-f]+\]\s+@ 0x([0-9a-f]+)")
+    read = words_at(elf)
+    # Targets by address: demangled names contain '<' and '>' themselves.
+    call = re.compile(r"\s(?:bl|blx|b|b\.w)\s+(?:0x)?([0-9a-f]+) <")
     indirect = re.compile(r"\sblx\s+r\d+")
     for line in dis.splitlines():
         m = header.match(line)
+        if m and re.fullmatch(r"\$[atd](\..*)?", m.group(2)):
+            continue  # ARM mapping symbols (code/data markers), not functions
         if m:
             current = m.group(2)
             starts[int(m.group(1), 16)] = current
-            funcs[current] = {"calls": set(), "indirect": False, "words": set()}
+            funcs[current] = {"calls": set(), "targets": set(), "indirect": False, "words": set()}
             continue
         if current is None:
             continue
         c = call.search(line)
-        if c and c.group(2) != current:
-            funcs[current]["calls"].add(c.group(2))
+        if c:
+            funcs[current]["targets"].add(int(c.group(1), 16))
         if indirect.search(line):
             funcs[current]["indirect"] = True
         w = word.search(line)
         if w:
             funcs[current]["words"].add(int(w.group(1), 16) & ~1)
-    # Literal-pool constants that are function addresses are callees (blx through a register).
+        lit = literal.search(line)
+        if lit:
+            v = read(int(lit.group(1), 16))
+            if v is not None:
+                funcs[current]["words"].add(v & ~1)
+    # Branch targets to the functions containing them; literal-pool constants that are function
+    # addresses are callees too (blx through a register).
+    order = sorted(starts)
+    def containing(addr):
+        i = bisect.bisect_right(order, addr) - 1
+        return starts[order[i]] if i >= 0 else None
+    for name, f in funcs.items():
+        f["calls"] |= {g for g in map(containing, f["targets"]) if g and g != name}
     for f in funcs.values():
         pool = {starts[a] for a in f["words"] if a in starts}
         f["calls"] |= pool
