@@ -206,10 +206,11 @@ fn an_interrupted_run_leaves_no_file_and_no_temporary() {
     use std::process::{Command, Stdio};
     use std::time::{Duration, Instant};
     let dir = support::fresh_dir("mcap-sigint");
-    // 10 simulated minutes: about 0.3 s of simulation, then some 5 s of writing the log, so
-    // the first signal lands mid-run and the others mid-write.
-    std::fs::write(dir.join("long.toml"), "base = \"rig\"\nduration = 600.0\n").unwrap();
-    for (signal, delay_ms) in [("INT", 100), ("TERM", 1500), ("INT", 3000)] {
+    // 20 simulated minutes: about 0.6 s of simulation, then some 11 s of writing the log (on
+    // the 2-core VM), so the first signal lands mid-run and the others mid-write even on a
+    // machine several times faster.
+    std::fs::write(dir.join("long.toml"), "base = \"rig\"\nduration = 1200.0\n").unwrap();
+    for (signal, delay_ms) in [("INT", 100), ("TERM", 1000), ("INT", 2000)] {
         let child = Command::new(env!("CARGO_BIN_EXE_ce150-sim"))
             .current_dir(&dir)
             .args(["run", "long.toml", "--out", "log.mcap"])
