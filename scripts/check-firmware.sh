@@ -7,6 +7,7 @@
 # that no panic path and (fixed point) no soft-float routine is reachable from the controller
 # step, and prints the measured cost, sizes and stack. Installs what it needs.
 set -euo pipefail
+shopt -s inherit_errexit # a failed build inside $(...) stops the script
 cd "$(dirname "$0")/.."
 fw=crates/ce150-firmware
 out=target/firmware
@@ -47,13 +48,13 @@ build() { # target
   export CARGO_PROFILE_RELEASE_OPT_LEVEL=$opt
   if [ "$mode" = rustup ]; then
     (cd "$fw" && cargo build --quiet --release --features target --bin closed-loop --target "$1" \
-      --target-dir "target/opt-$opt")
+      --target-dir "target/opt-$opt") || return 1
     echo "$fw/target/opt-$opt/$1/release/closed-loop"
   else
     (cd "$fw" && RUSTC=/usr/bin/rustc RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR="target-build-std/opt-$opt" \
       RUSTFLAGS="-C link-arg=-Tlink.x -C linker=ld.lld" \
       /usr/bin/cargo build --quiet --release --features target --bin closed-loop --target "$1" \
-      -Zbuild-std=core,compiler_builtins -Zbuild-std-features=compiler-builtins-mem)
+      -Zbuild-std=core,compiler_builtins -Zbuild-std-features=compiler-builtins-mem) || return 1
     echo "$fw/target-build-std/opt-$opt/$1/release/closed-loop"
   fi
 }
@@ -65,12 +66,16 @@ echo "firmware: host reference"
 field() { # file key
   grep -o "$2=[^ ]*" "$1" | head -1 | cut -d= -f2
 }
+# The M4F's F32 (f32 with the FPU's square root) must be f32 bit for bit.
+if [ "$(grep 'scalar=f32 ' "$out/host.txt" | cut -d' ' -f2)" != "$(grep 'scalar=F32 ' "$out/host.txt" | cut -d' ' -f2)" ]; then
+  echo "firmware: F32 and f32 trajectories differ on the host" >&2; exit 1
+fi
 
 fail=0
 for t in "${targets[@]}"; do
   elf=$(build "$t")
   if [ "$t" = thumbv7em-none-eabihf ]; then
-    machine="-machine mps2-an386 -cpu cortex-m4"; scalar=f32; flags=""
+    machine="-machine mps2-an386 -cpu cortex-m4"; scalar=F32; flags=""
   else
     machine="-machine microbit -cpu cortex-m0"; scalar=I8F24; flags="--no-float"
   fi
@@ -99,9 +104,13 @@ PY
   python3 scripts/firmware_report.py "$objdump" "$nm" "$elf" $flags | tee "$out/$t.report.txt" || fail=1
 done
 
-# The float check must be able to fail: the f32 step does reach soft routines (libm's sqrtf).
-if python3 scripts/firmware_report.py "$objdump" "$nm" "$(build thumbv7em-none-eabihf)" --no-float >/dev/null 2>&1; then
-  echo "firmware: the soft-float check did not flag the f32 build; it proves nothing" >&2; fail=1
+# The float check must be able to fail: from the M0 firmware's entry point, which runs the
+# f32 plant in software floating point, it must find soft-float routines.
+m0_elf=$(build thumbv6m-none-eabi)
+control=$(python3 scripts/firmware_report.py "$objdump" "$nm" "$m0_elf" --no-float \
+  --root closed_loop::__cortex_m_rt_main 2>&1 >/dev/null || true)
+if ! grep -q "soft-float routine reachable" <<< "$control"; then
+  echo "firmware: the soft-float check did not flag the M0 plant; it proves nothing" >&2; fail=1
 fi
 
 [ "$fail" = 0 ] || { echo "firmware: FAILED" >&2; exit 1; }

@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """Static checks and sizes of the firmware's controller step, from the linked ELF.
 
-usage: firmware_report.py OBJDUMP NM ELF [--no-float]
+usage: firmware_report.py OBJDUMP NM ELF [--no-float] [--root FUNCTION]
 
 Builds the call graph of `ce150_controller_step` from the disassembly (every direct `bl`/`b`
 target, and every function address in a function's literal pool, which is how size-optimised
 Thumb code calls through a register), transitively, and fails if any reachable function is a
 panic path, makes an indirect call whose target is not such a constant, or, with --no-float,
-is a soft-float routine. Prints the
+is a soft-float routine. `--root` starts the graph elsewhere (the negative control). Prints the
 controller's code size (sum of the reachable functions) and the core's .data/.bss symbols.
 """
 
@@ -52,6 +52,7 @@ def words_at(elf: str):
 def main() -> int:
     objdump, nm, elf, *flags = sys.argv[1:]
     no_float = "--no-float" in flags
+    root = flags[flags.index("--root") + 1] if "--root" in flags else ROOT
     dis = subprocess.run(
         [objdump, "-d", "--no-show-raw-insn", "-C", elf], capture_output=True, text=True, check=True
     ).stdout
@@ -103,10 +104,12 @@ def main() -> int:
         f["calls"] |= pool
         if f["indirect"] and pool:
             f["indirect"] = False
-    if ROOT not in funcs:
-        print(f"firmware: {ROOT} not found in {elf}", file=sys.stderr)
+    # A Rust path matches with or without its trailing `::h<hash>`.
+    roots = [f for f in funcs if re.fullmatch(re.escape(root) + r"(::h[0-9a-f]{16})?", f)]
+    if not roots:
+        print(f"firmware: {root} not found in {elf}", file=sys.stderr)
         return 1
-    seen, todo = set(), [ROOT]
+    seen, todo = set(), roots
     while todo:
         f = todo.pop()
         if f in seen:
@@ -130,7 +133,7 @@ def main() -> int:
         if funcs.get(f, {}).get("indirect"):
             bad.append(f"indirect call in {f}: the graph cannot prove what it reaches")
         if no_float and SOFT_FLOAT.search(f):
-            bad.append(f"soft-float routine reachable from the fixed-point step: {f}")
+            bad.append(f"soft-float routine reachable from {root}: {f}")
     text = sum(sizes.get(f, 0) for f in seen)
     print(f"reachable_functions={len(seen)} controller_text_bytes={text} "
           f"core_data_bss_bytes={sum(s for _, s in data)}")

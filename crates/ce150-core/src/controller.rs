@@ -125,7 +125,8 @@ impl<S: Scalar> Controller<S> {
     }
 
     fn valid(&self, q: [S; 2]) -> bool {
-        (0..2).all(|i| q[i].is_finite() && q[i] >= self.lo[i] && q[i] <= self.hi[i])
+        // The limits are finite, so the comparisons reject NaN and ±∞ as well.
+        q[0] >= self.lo[0] && q[0] <= self.hi[0] && q[1] >= self.lo[1] && q[1] <= self.hi[1]
     }
 
     /// One sample: measured (ψ, φ) and raw references (ψ_ref, φ_ref), rad. Total: any input

@@ -86,7 +86,7 @@ macro_rules! impl_float_scalar {
             }
             #[inline]
             fn abs(self) -> Self {
-                if self < 0.0 { -self } else { self }
+                <$t>::abs(self)
             }
             #[inline]
             fn sqrt(self) -> Self {

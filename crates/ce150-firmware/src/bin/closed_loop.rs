@@ -14,7 +14,7 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 
 #[cfg(target_abi = "eabihf")]
-type S = f32;
+type S = ce150_firmware::F32;
 #[cfg(not(target_abi = "eabihf"))]
 type S = ce150_core::I8F24;
 
@@ -111,7 +111,7 @@ fn main() -> ! {
         "target={} scalar={} checksum={:08x} final_error_urad={:.3},{:.3}",
         TARGET,
         if cfg!(target_abi = "eabihf") {
-            "f32"
+            "F32"
         } else {
             "I8F24"
         },

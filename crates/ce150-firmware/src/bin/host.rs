@@ -1,6 +1,6 @@
 //! The firmware's scenario on the build machine: the reference the QEMU runs must match.
 use ce150_core::{ConfigError, I8F24, Scalar};
-use ce150_firmware::{Bits, controller, run};
+use ce150_firmware::{Bits, F32, controller, run};
 
 fn report<S: Scalar + Bits>(name: &str) -> Result<(), ConfigError> {
     let s = run(
@@ -19,5 +19,6 @@ fn report<S: Scalar + Bits>(name: &str) -> Result<(), ConfigError> {
 
 fn main() -> Result<(), ConfigError> {
     report::<f32>("f32")?;
+    report::<F32>("F32")?;
     report::<I8F24>("I8F24")
 }
