@@ -20,7 +20,8 @@ pub struct ActuatorConfig {
 
 /// One 2×2 ZOH system with scalar input, ẋ = Ax + bu, stepped in deviation form
 /// x⁺ = e·u + Φ(x − e·u) about its equilibrium e·u (e = −A⁻¹b): exact for a held input, and
-/// the equilibrium stays exact in fixed point (Φᵢᵢ·x as x.decay(1 − Φᵢᵢ)).
+/// the equilibrium stays exact in fixed point (Φᵢᵢ·x as x.decay(1 − Φᵢᵢ)). Both systems here
+/// (the motor model and the compensator's filter) have e₀ = 1, which saves a multiply.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Lti2<S> {
     /// 1 − Φ₀₀, Φ₀₁, Φ₁₀, 1 − Φ₁₁.
@@ -28,7 +29,8 @@ struct Lti2<S> {
     p01: S,
     p10: S,
     c1: S,
-    e: [S; 2],
+    /// e₁ (e₀ = 1).
+    e1: S,
 }
 
 impl<S: Scalar> Lti2<S> {
@@ -38,23 +40,23 @@ impl<S: Scalar> Lti2<S> {
             .try_inverse()
             .expect("a stable system has an invertible A");
         let e = -(inv * nalgebra::Vector2::new(b[0], b[1]));
+        debug_assert!((e[0] - 1.0).abs() < 1e-9, "first state's DC gain is 1");
         let c = S::from_f64;
         Self {
             c0: c(1.0 - phi[(0, 0)]),
             p01: c(phi[(0, 1)]),
             p10: c(phi[(1, 0)]),
             c1: c(1.0 - phi[(1, 1)]),
-            e: [c(e[0]), c(e[1])],
+            e1: c(e[1]),
         }
     }
 
     #[inline]
     fn advance(&self, x: &mut [S; 2], u: S) {
-        let (x0, x1) = (self.e[0] * u, self.e[1] * u);
-        let (d0, d1) = (x[0] - x0, x[1] - x1);
+        let (d0, d1) = (x[0] - u, x[1] - self.e1 * u);
         *x = [
-            x0 + d0.decay(self.c0) + self.p01 * d1,
-            x1 + self.p10 * d0 + d1.decay(self.c1),
+            x[0] - d0.decay_step(self.c0) + self.p01 * d1,
+            x[1] + self.p10 * d0 - d1.decay_step(self.c1),
         ];
     }
 }

@@ -204,7 +204,9 @@ impl<S: Scalar> Axis<S> {
     }
 
     /// One control sample: measured position `q` (rad, finite) and raw reference `r` (rad).
-    #[inline]
+    // Always inlined into the controller step, so a caller that reads only the commands does not
+    // pay for storing the internals.
+    #[inline(always)]
     pub fn step(&self, s: &mut AxisState<S>, q: S, r: S) -> AxisOutput<S> {
         let rf = self.reference.advance(&mut s.reference, r);
         let mut out = AxisOutput {

@@ -238,15 +238,16 @@ impl Scalar for I8F24 {
         }
     }
 
-    /// `self − c·self`, the product rounded to nearest but at least one step (toward zero)
-    /// for c > 0, so a lag always reaches its target.
+    /// `c·self` rounded to nearest, but at least one step (away from zero) for c > 0, so a
+    /// lag always reaches its target.
     #[inline]
-    fn decay(self, c: Self) -> Self {
-        let mut step = c * self;
+    fn decay_step(self, c: Self) -> Self {
+        let step = c * self;
         if step.0 == 0 && c.0 > 0 {
-            step = Self(self.0.signum());
+            Self(self.0.signum())
+        } else {
+            step
         }
-        self - step
     }
 
     /// Always true: every bit pattern is a number.

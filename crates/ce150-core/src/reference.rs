@@ -115,10 +115,15 @@ impl<S: Scalar> ReferenceFilter<S> {
     /// Clamps a raw reference to the range; a non-finite one (floats) becomes `fallback`.
     #[inline]
     pub fn clamp(&self, r: S, fallback: S) -> S {
-        if r.is_finite() {
-            r.clamp_to(self.min, self.max)
-        } else {
+        // In range (the common case) costs two comparisons; NaN fails the first one.
+        if r >= self.min && r <= self.max {
+            r
+        } else if !r.is_finite() {
             fallback
+        } else if r > self.max {
+            self.max
+        } else {
+            self.min
         }
     }
 
@@ -128,11 +133,12 @@ impl<S: Scalar> ReferenceFilter<S> {
     pub fn advance(&self, s: &mut ReferenceState<S>, r: S) -> Smoothed<S> {
         let r = self.clamp(r, s.lags[2]);
         let [d1, d2, d3] = s.lags.map(|x| x - r);
-        // p·d written as d.decay(1 − p): in fixed point each lag then settles on r exactly.
+        // r + p·d written as x − d.decay_step(1 − p): in fixed point each lag settles on r
+        // exactly.
         s.lags = [
-            r + d1.decay(self.c),
-            r + self.ap * d1 + d2.decay(self.c),
-            r + self.a2p * d1 + self.ap * d2 + d3.decay(self.c),
+            s.lags[0] - d1.decay_step(self.c),
+            s.lags[1] - d2.decay_step(self.c) + self.ap * d1,
+            s.lags[2] - d3.decay_step(self.c) + self.a2p * d1 + self.ap * d2,
         ];
         self.output(s)
     }

@@ -38,12 +38,20 @@ pub trait Scalar:
     /// `false` for NaN and infinities; always `true` for fixed point.
     fn is_finite(self) -> bool;
 
-    /// `self·(1 − c)` for a decay factor 0 < c ≪ 1, always moving a non-zero value toward
-    /// zero: a fixed-point type rounds the decrement away from zero, so a first-order lag reaches
-    /// its target exactly instead of stalling in a dead band of ±½·resolution/c. Floats: plain.
+    /// `c·self` for a decay factor 0 < c ≪ 1, but never zero for a non-zero `self`: a
+    /// fixed-point type rounds it to at least one resolution step, so a first-order lag
+    /// `x − x.decay_step(c)` reaches its target exactly instead of stalling in a dead band of
+    /// ±½·resolution/c. Floats: plain `c·self`.
+    #[inline]
+    fn decay_step(self, c: Self) -> Self {
+        c * self
+    }
+
+    /// `self·(1 − c)`, as `self − self.decay_step(c)`: always moves a non-zero value toward
+    /// zero.
     #[inline]
     fn decay(self, c: Self) -> Self {
-        self - c * self
+        self - self.decay_step(c)
     }
 
     /// Sign with `signum(0) = 0` (unlike `f64::signum`), as the sliding-mode law needs.
