@@ -140,12 +140,12 @@ impl<S: Scalar> Actuator<S> {
         }
     }
 
-    /// Advances the motor model with the applied (saturated) command and returns the mean
-    /// predicted rotor speed over the sample, MU.
+    /// Advances the motor model with the applied (saturated) command and returns the predicted
+    /// rotor speed at the start and the end of the sample, MU.
     #[inline]
-    pub fn predict(&self, s: &mut ActuatorState<S>, u_applied: S, half: S) -> S {
+    pub fn predict(&self, s: &mut ActuatorState<S>, u_applied: S) -> [S; 2] {
         let before = s.motor[1];
         self.motor.advance(&mut s.motor, u_applied);
-        (before + s.motor[1]) * half
+        [before, s.motor[1]]
     }
 }

@@ -67,7 +67,7 @@ pub struct Axis<S> {
     prop: PropellerMap<S>,
     diff: FilteredDifference<S>,
     u_max: S,
-    half: S,
+    u_min: S,
     law: Law<S>,
 }
 
@@ -171,7 +171,7 @@ impl<S: Scalar> Axis<S> {
             prop: cfg.propeller.in_acceleration_units(cfg.a_n),
             diff: FilteredDifference::new(diff_tc, dt)?,
             u_max: S::from_f64(cfg.u_max),
-            half: S::from_f64(0.5),
+            u_min: S::from_f64(-cfg.u_max),
             law,
         })
     }
@@ -180,7 +180,7 @@ impl<S: Scalar> Axis<S> {
     /// motor is running at now (0 with the motors off, the trim when hovering). The reference
     /// filter starts at `q`; the observer's estimate starts consistent with rest under `u`.
     pub fn init(&self, q: S, u: S) -> AxisState<S> {
-        let u = u.clamp_to(-self.u_max, self.u_max);
+        let u = u.clamp_to(self.u_min, self.u_max);
         let mut s = AxisState {
             reference: self.reference.rest_state(q),
             difference: self.diff.rest_state(q),
@@ -234,13 +234,13 @@ impl<S: Scalar> Axis<S> {
                 let (u_raw, u_sat) = match actuator {
                     Some(act) => {
                         let u_raw = act.command(&mut s.actuator, w_des);
-                        let u_sat = u_raw.clamp_to(-self.u_max, self.u_max);
-                        let w = act.predict(&mut s.actuator, u_sat, self.half);
-                        out.acc_applied = self.prop.acceleration(w);
+                        let u_sat = u_raw.clamp_to(self.u_min, self.u_max);
+                        let [w0, w1] = act.predict(&mut s.actuator, u_sat);
+                        out.acc_applied = self.prop.mean_acceleration(w0, w1);
                         (u_raw, u_sat)
                     }
                     None => {
-                        let u_sat = w_des.clamp_to(-self.u_max, self.u_max);
+                        let u_sat = w_des.clamp_to(self.u_min, self.u_max);
                         out.acc_applied = self.prop.acceleration(u_sat);
                         (w_des, u_sat)
                     }
@@ -257,7 +257,7 @@ impl<S: Scalar> Axis<S> {
                 let e = rf.q - q;
                 let e_dot = self.diff.step(&mut s.difference, e);
                 let u_raw = pid.command(e, e_dot, s.integrator);
-                let u_sat = u_raw.clamp_to(-self.u_max, self.u_max);
+                let u_sat = u_raw.clamp_to(self.u_min, self.u_max);
                 pid.integrate(&mut s.integrator, e, u_raw, u_sat);
                 out.sigma = e_dot;
                 out.velocity = -e_dot + rf.qd;

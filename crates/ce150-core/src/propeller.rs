@@ -46,6 +46,8 @@ impl Propeller {
         PropellerMap {
             qa: S::from_f64(self.a / a_n),
             qb: S::from_f64(self.b / a_n),
+            qa_sum: S::from_f64(0.25 * self.a / a_n),
+            qb_sum: S::from_f64(0.5 * self.b / a_n),
             c: S::from_f64(c),
             h: S::from_f64(h),
             g: S::from_f64(g),
@@ -61,6 +63,9 @@ impl Propeller {
 pub struct PropellerMap<S> {
     qa: S,
     qb: S,
+    /// qa/4 and qb/2: the acceleration at the mean of two speeds from their sum.
+    qa_sum: S,
+    qb_sum: S,
     c: S,
     h: S,
     g: S,
@@ -75,11 +80,21 @@ impl<S: Scalar> PropellerMap<S> {
         (self.qa * w.abs() + self.qb) * w
     }
 
+    /// Acceleration at the mean speed (w₀ + w₁)/2, from the sum with the halving folded into
+    /// the coefficients, rad/s².
+    #[inline]
+    pub fn mean_acceleration(&self, w0: S, w1: S) -> S {
+        let s = w0 + w1;
+        (self.qa_sum * s.abs() + self.qb_sum) * s
+    }
+
     /// Speed (MU) that produces acceleration `acc` (rad/s²): the exact inverse for demands up
     /// to the acceleration at twice full speed; beyond, that speed (the command saturates).
     #[inline]
     pub fn speed_for(&self, acc: S) -> S {
-        let x = acc.abs().clamp_to(S::ZERO, self.limit);
+        // |acc| ≥ 0; the comparison also sends NaN to the limit.
+        let x = acc.abs();
+        let x = if x < self.limit { x } else { self.limit };
         let m = self.c * (self.h + self.g * x).sqrt() - self.off;
         if acc < S::ZERO { -m } else { m }
     }

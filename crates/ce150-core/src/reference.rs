@@ -34,6 +34,8 @@ pub struct ReferenceFilter<S> {
     w2: S,
     min: S,
     max: S,
+    centre: S,
+    half_width: S,
 }
 
 /// Filter state: the three cascaded lags, rad (x₃ is q_ref).
@@ -91,6 +93,8 @@ impl<S: Scalar> ReferenceFilter<S> {
             w2: c(w * w),
             min: c(cfg.min),
             max: c(cfg.max),
+            centre: c(0.5 * (cfg.min + cfg.max)),
+            half_width: c(0.5 * (cfg.max - cfg.min)),
         })
     }
 
@@ -115,8 +119,8 @@ impl<S: Scalar> ReferenceFilter<S> {
     /// Clamps a raw reference to the range; a non-finite one (floats) becomes `fallback`.
     #[inline]
     pub fn clamp(&self, r: S, fallback: S) -> S {
-        // In range (the common case) costs two comparisons; NaN fails the first one.
-        if r >= self.min && r <= self.max {
+        // In range (the common case) costs one comparison, which NaN and ±∞ fail.
+        if (r - self.centre).abs() <= self.half_width {
             r
         } else if !r.is_finite() {
             fallback
