@@ -132,44 +132,75 @@ impl Neg for I8F24 {
 
 impl Mul for I8F24 {
     type Output = Self;
-    /// Rounded to nearest (ties away from zero), saturating. Built from 16-bit halves and
-    /// 32-bit words only: a Cortex-M0 has a 32 × 32 → 32 multiplier and no 64-bit one, and
-    /// this is about three times cheaper than a call to the 64-bit multiply routine.
+    /// Rounded to nearest (ties away from zero), saturating: one 64-bit product on a 64-bit
+    /// machine, [`mul_halves`] elsewhere. The same bits either way.
     #[inline]
     fn mul(self, o: Self) -> Self {
-        let neg = (self.0 ^ o.0) < 0;
-        let (x, y) = (self.0.unsigned_abs(), o.0.unsigned_abs());
-        let (xh, xl, yh, yl) = (x >> 16, x & 0xFFFF, y >> 16, y & 0xFFFF);
-        // |x·y| = hh·2³² + mid·2¹⁶ + ll; xh, yh ≤ 2¹⁵, so mid = xl·yh + xh·yl < 2³².
-        let ll = xl * yl;
-        let mid = xl * yh + xh * yl;
-        let hh = xh * yh;
-        // + 2²³ to round, then >> 24, carrying by hand.
-        let l = ll.wrapping_add(1 << (FRAC - 1));
-        let c0 = (l < ll) as u32;
-        let lo = (mid << 16).wrapping_add(l);
-        let c1 = (lo < l) as u32;
-        let hi = hh + (mid >> 16) + c0 + c1;
-        if hi >= 1 << (31 - (32 - FRAC)) {
-            return if neg { Self::MIN } else { Self::MAX };
-        }
-        let r = ((hi << (32 - FRAC)) | (lo >> FRAC)) as i32;
-        Self(if neg { -r } else { r })
+        #[cfg(target_pointer_width = "64")]
+        return Self(mul_wide(self.0, o.0));
+        #[cfg(not(target_pointer_width = "64"))]
+        return Self(mul_halves(self.0, o.0));
     }
 }
 
-/// ⌊√(r·2²⁴)⌋ for 0 ≤ r < 2³¹, digit by digit on 32-bit words (exact): the radicand's 56 bits
-/// are fed in two at a time from two words; root and remainder stay below 2³⁰.
-fn sqrt_scaled(r: u32) -> u32 {
-    let (hi, lo) = (r >> (32 - FRAC), r << FRAC);
-    let (mut root, mut rem) = (0u32, 0u32);
-    for i in (0..28u32).rev() {
-        let pair = if i >= 16 {
-            (hi >> (2 * (i - 16))) & 3
+/// The Q7.24 product of raw words through one 64-bit multiply.
+#[cfg_attr(not(target_pointer_width = "64"), allow(dead_code))]
+#[inline]
+fn mul_wide(x: i32, y: i32) -> i32 {
+    let neg = (x ^ y) < 0;
+    let m = (x as i64 * y as i64).unsigned_abs();
+    let r = (m + (1 << (FRAC - 1))) >> FRAC;
+    if r >= 1 << 31 {
+        return if neg { i32::MIN } else { i32::MAX };
+    }
+    let r = r as i32;
+    if neg { -r } else { r }
+}
+
+/// The Q7.24 product of raw words from 16-bit halves and 32-bit words only: a Cortex-M0 has a
+/// 32 × 32 → 32 multiplier and no 64-bit one, and this is about three times cheaper than a call
+/// to the 64-bit multiply routine. Used on 32-bit targets; tested on every host.
+#[cfg_attr(target_pointer_width = "64", allow(dead_code))]
+#[inline]
+fn mul_halves(x: i32, y: i32) -> i32 {
+    let neg = (x ^ y) < 0;
+    let (x, y) = (x.unsigned_abs(), y.unsigned_abs());
+    let (xh, xl, yh, yl) = (x >> 16, x & 0xFFFF, y >> 16, y & 0xFFFF);
+    // |x·y| = hh·2³² + mid·2¹⁶ + ll; xh, yh ≤ 2¹⁵, so mid = xl·yh + xh·yl < 2³².
+    let ll = xl * yl;
+    let mid = xl * yh + xh * yl;
+    let hh = xh * yh;
+    // + 2²³ to round, then >> 24, carrying by hand.
+    let l = ll.wrapping_add(1 << (FRAC - 1));
+    let c0 = (l < ll) as u32;
+    let lo = (mid << 16).wrapping_add(l);
+    let c1 = (lo < l) as u32;
+    let hi = hh + (mid >> 16) + c0 + c1;
+    if hi >= 1 << (31 - (32 - FRAC)) {
+        return if neg { i32::MIN } else { i32::MAX };
+    }
+    let r = ((hi << (32 - FRAC)) | (lo >> FRAC)) as i32;
+    if neg { -r } else { r }
+}
+
+/// ⌊√(r·2²⁴)⌋ for 0 ≤ r < 2³¹ with 32-bit words only (exact): first the 16-bit root of r
+/// and its remainder, bit by bit, then 12 more digits for the radicand's 12 zero pairs.
+/// Remainders stay below 2³¹.
+#[cfg_attr(target_pointer_width = "64", allow(dead_code))]
+fn sqrt_digits(r: u32) -> u32 {
+    let (mut rem, mut root, mut bit) = (r, 0u32, 1u32 << 30);
+    while bit != 0 {
+        let trial = root + bit;
+        if rem >= trial {
+            rem -= trial;
+            root = (root >> 1) + bit;
         } else {
-            (lo >> (2 * i)) & 3
-        };
-        rem = (rem << 2) | pair;
+            root >>= 1;
+        }
+        bit >>= 2;
+    }
+    for _ in 0..FRAC / 2 {
+        rem <<= 2;
         let trial = (root << 2) | 1;
         root <<= 1;
         if rem >= trial {
@@ -178,6 +209,16 @@ fn sqrt_scaled(r: u32) -> u32 {
         }
     }
     root
+}
+
+/// ⌊√(r·2²⁴)⌋: on a 64-bit machine `core`'s exact integer square root of the 56-bit radicand,
+/// elsewhere [`sqrt_digits`]. Both are exact, so the results are the same bits.
+#[inline]
+fn sqrt_scaled(r: u32) -> u32 {
+    #[cfg(target_pointer_width = "64")]
+    return ((r as u64) << FRAC).isqrt() as u32;
+    #[cfg(not(target_pointer_width = "64"))]
+    return sqrt_digits(r);
 }
 
 impl Scalar for I8F24 {
@@ -313,6 +354,7 @@ mod tests {
             };
             let n = (r as u64) << FRAC;
             let s = sqrt_scaled(r) as u64;
+            assert_eq!(sqrt_digits(r) as u64, s, "{r}");
             assert!(s * s <= n && (s + 1) * (s + 1) > n, "{r}");
         }
     }
@@ -344,6 +386,8 @@ mod tests {
                 let want = signed.clamp(i32::MIN as i128, i32::MAX as i128) as i32;
                 let got = (I8F24::from_raw(a) * I8F24::from_raw(b)).to_raw();
                 assert_eq!(got, want, "{a} × {b}");
+                assert_eq!(mul_halves(a, b), want, "halves: {a} × {b}");
+                assert_eq!(mul_wide(a, b), want, "wide: {a} × {b}");
             }
         }
     }
