@@ -71,7 +71,16 @@ fn main() {
     let name = std::env::args().nth(1).unwrap_or_default();
     let data = inputs();
     let cfg = ControllerConfig::preset(Preset::ActuatorAware, &Params::default());
+    let paper = ControllerConfig::preset(Preset::Paper, &Params::default());
     match name.as_str() {
+        "controller_f64_paper" => {
+            let ctl = Controller::<f64>::new(&paper, 1e-3).unwrap();
+            black_box(count_controller(&ctl, &data));
+        }
+        "controller_i8f24_paper" => {
+            let ctl = Controller::<I8F24>::new(&paper, 1e-3).unwrap();
+            black_box(count_controller(&ctl, &convert::<I8F24>(&data)));
+        }
         "controller_f64" => {
             let ctl = Controller::<f64>::new(&cfg, 1e-3).unwrap();
             black_box(count_controller(&ctl, &data));

@@ -18,7 +18,9 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 # name  function-to-collect  steps
-workloads="controller_f64 count_controller 10000
+workloads="controller_f64_paper count_controller 10000
+controller_i8f24_paper count_controller 10000
+controller_f64 count_controller 10000
 controller_f32 count_controller 10000
 controller_i8f24 count_controller 10000
 observer_f64 count_observer 10000
@@ -54,6 +56,7 @@ if [ "$bless" = --bless ]; then
   {
     echo "# Instructions per step (closed_loop_second: per simulated second at 1 kHz), counted by"
     echo "# Callgrind on x86_64 with the rustup toolchain; scripts/check-instructions.sh --bless."
+    echo "# controller_*: both axes, actuator-aware preset; controller_*_paper: the paper preset."
     printf '%s' "$new"
   } > "$file"
   echo "instructions: wrote $file"

@@ -96,7 +96,7 @@ impl<S: Scalar> PropellerMap<S> {
         let x = acc.abs();
         let x = if x < self.limit { x } else { self.limit };
         let m = self.c * (self.h + self.g * x).sqrt() - self.off;
-        if acc < S::ZERO { -m } else { m }
+        m.with_sign_of(acc)
     }
 }
 

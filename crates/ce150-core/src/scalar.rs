@@ -66,6 +66,13 @@ pub trait Scalar:
         }
     }
 
+    /// `self` (≥ 0) with the sign of `s`: `-self` for negative `s`. Floats: `copysign`
+    /// (branch-free, so `-0.0` gives `-self`).
+    #[inline]
+    fn with_sign_of(self, s: Self) -> Self {
+        if s < Self::ZERO { -self } else { self }
+    }
+
     /// `self` limited to `[lo, hi]` (`lo <= hi`); NaN maps to `lo`.
     #[inline]
     fn clamp_to(self, lo: Self, hi: Self) -> Self {
@@ -108,6 +115,23 @@ macro_rules! impl_float_scalar {
             fn is_finite(self) -> bool {
                 <$t>::is_finite(self)
             }
+            // Branch-free: a sliding variable's sign is as good as random, and a mispredicted
+            // branch costs more than the whole law.
+            #[inline]
+            fn signum0(self) -> Self {
+                ((self > 0.0) as i8 - (self < 0.0) as i8) as $t
+            }
+            #[inline]
+            fn with_sign_of(self, s: Self) -> Self {
+                self.copysign(s)
+            }
+            // The same result as the default (NaN → lo) from two selects that map onto
+            // max/min instructions where a target has them.
+            #[inline]
+            fn clamp_to(self, lo: Self, hi: Self) -> Self {
+                let y = if self > lo { self } else { lo };
+                if y < hi { y } else { hi }
+            }
         }
     };
 }
@@ -122,6 +146,14 @@ mod tests {
     #[test]
     fn signum0_is_zero_at_zero_and_clamp_rejects_nan() {
         assert_eq!(0.0f64.signum0(), 0.0);
+        assert_eq!(f64::NAN.signum0(), 0.0);
+        assert_eq!(3.0f64.signum0(), 1.0);
+        assert_eq!(2.0f64.with_sign_of(-0.5), -2.0);
+        assert_eq!(2.0f32.with_sign_of(0.5), 2.0);
+        assert_eq!(
+            crate::I8F24::from_f64(2.0).with_sign_of(crate::I8F24::from_f64(-1e-6)),
+            crate::I8F24::from_f64(-2.0)
+        );
         assert_eq!((-2.0f32).signum0(), -1.0);
         assert_eq!(f64::NAN.clamp_to(-1.0, 1.0), -1.0);
         assert_eq!(3.0f64.clamp_to(-1.0, 1.0), 1.0);

@@ -138,7 +138,7 @@ impl<S: Scalar> SlidingSurface<S> {
                 if m < w {
                     sigma * slope
                 } else {
-                    m.sqrt() * sigma.signum0()
+                    m.sqrt().with_sign_of(sigma)
                 }
             }
             Law::Power { beta, w, slope } => {
@@ -146,7 +146,7 @@ impl<S: Scalar> SlidingSurface<S> {
                 if m < w {
                     sigma * slope
                 } else {
-                    m.powf(beta) * sigma.signum0()
+                    m.powf(beta).with_sign_of(sigma)
                 }
             }
         };

@@ -124,6 +124,18 @@ impl Scalar for F32 {
     fn is_finite(self) -> bool {
         self.0.is_finite()
     }
+    #[inline]
+    fn signum0(self) -> Self {
+        Self(<f32 as Scalar>::signum0(self.0))
+    }
+    #[inline]
+    fn with_sign_of(self, s: Self) -> Self {
+        Self(<f32 as Scalar>::with_sign_of(self.0, s.0))
+    }
+    #[inline]
+    fn clamp_to(self, lo: Self, hi: Self) -> Self {
+        Self(<f32 as Scalar>::clamp_to(self.0, lo.0, hi.0))
+    }
 }
 
 #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]

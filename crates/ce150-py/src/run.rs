@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
 
 use ce150_core::{Params, Preset};
@@ -20,26 +21,37 @@ use crate::errors;
 use crate::scenario::PyScenario;
 
 /// Runs `work` on a helper thread with the GIL released; a pending signal (Ctrl-C) sets its
-/// cancel flag, waits for it to stop and raises.
+/// cancel flag, waits for it to stop and raises. The result comes back over a channel, so the
+/// caller wakes the moment the work is done (not at the next poll) and checks for signals every
+/// 20 ms meanwhile.
 fn interruptible<T: Send>(
     py: Python<'_>,
     work: impl FnOnce(&AtomicBool) -> T + Send,
 ) -> PyResult<T> {
     let cancel = AtomicBool::new(false);
+    let (tx, rx) = std::sync::mpsc::sync_channel(1);
     std::thread::scope(|s| {
-        let h = s.spawn(|| work(&cancel));
+        let cancel = &cancel;
+        let h = s.spawn(move || {
+            // A failed send means the caller is gone; nothing is waiting for the result.
+            let _ = tx.send(work(cancel));
+        });
+        let internal = || pyo3::exceptions::PyRuntimeError::new_err("internal error (panic)");
+        let mut rx = rx;
         loop {
-            let done = py.detach(|| {
-                for _ in 0..20 {
-                    if h.is_finished() {
-                        return true;
-                    }
-                    std::thread::sleep(Duration::from_millis(1));
+            // The receiver travels into the GIL-free closure and back (it is Send, not Sync).
+            let (got, back) = py.detach(move || (rx.recv_timeout(Duration::from_millis(20)), rx));
+            rx = back;
+            match got {
+                Ok(v) => {
+                    // Joined by hand, so a panic cannot resurface from the scope.
+                    return h.join().map(|()| v).map_err(|_| internal());
                 }
-                h.is_finished()
-            });
-            if done {
-                break;
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => {
+                    let _ = py.detach(|| h.join());
+                    return Err(internal());
+                }
             }
             if let Err(e) = py.check_signals() {
                 cancel.store(true, Ordering::Relaxed);
@@ -47,8 +59,6 @@ fn interruptible<T: Send>(
                 return Err(e);
             }
         }
-        h.join()
-            .map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("internal error (panic)"))
     })
 }
 

@@ -246,8 +246,15 @@ impl DisturbanceSignal {
 
     /// Total disturbance (d_ψ, d_φ) at time `t`, rad/s².
     pub fn at(&self, t: f64) -> [f64; 2] {
+        // Every gust term has the same two sines; they are taken once for all terms and axes.
+        let gusts = self.terms.iter().flatten();
+        let sines = if gusts.clone().any(|d| matches!(d, Disturbance::Gust { .. })) {
+            Disturbance::gust_sines(t)
+        } else {
+            [0.0; 2]
+        };
         std::array::from_fn(|axis| {
-            let mut d: f64 = self.terms[axis].iter().map(|d| d.at(t)).sum();
+            let mut d: f64 = self.terms[axis].iter().map(|d| d.value(t, sines)).sum();
             let w = &self.noise[axis];
             if !w.is_empty() {
                 let x = (t / self.dt).max(0.0);
@@ -267,7 +274,9 @@ impl DisturbanceSignal {
 #[derive(Debug)]
 pub struct MemoDisturbance<'a> {
     signal: &'a DisturbanceSignal,
-    seen: core::cell::Cell<[(f64, [f64; 2]); 3]>,
+    // Times and values apart, so a lookup compares three floats without copying the values.
+    times: [core::cell::Cell<f64>; 3],
+    values: [core::cell::Cell<[f64; 2]>; 3],
     next: core::cell::Cell<usize>,
 }
 
@@ -276,22 +285,33 @@ impl<'a> MemoDisturbance<'a> {
     pub fn new(signal: &'a DisturbanceSignal) -> Self {
         Self {
             signal,
-            seen: core::cell::Cell::new([(f64::NAN, [0.0; 2]); 3]),
+            times: Default::default(),
+            values: Default::default(),
             next: core::cell::Cell::new(0),
         }
+        .forgetting()
+    }
+
+    /// No time remembered (NaN equals nothing).
+    fn forgetting(self) -> Self {
+        for t in &self.times {
+            t.set(f64::NAN);
+        }
+        self
     }
 
     /// The disturbance at `t`, rad/s².
     pub fn at(&self, t: f64) -> [f64; 2] {
-        let mut seen = self.seen.get();
-        if let Some(e) = seen.iter().find(|e| e.0 == t) {
-            return e.1;
+        for (k, v) in self.times.iter().zip(&self.values) {
+            if k.get() == t {
+                return v.get();
+            }
         }
         let v = self.signal.at(t);
         let i = self.next.get();
-        seen[i] = (t, v);
-        self.seen.set(seen);
-        self.next.set((i + 1) % 3);
+        self.times[i].set(t);
+        self.values[i].set(v);
+        self.next.set(if i == 2 { 0 } else { i + 1 });
         v
     }
 }
@@ -300,8 +320,18 @@ impl Disturbance {
     /// Value at time `t` of the deterministic terms, rad/s² (noise: 0, see
     /// [`DisturbanceSignal`]).
     pub fn at(&self, t: f64) -> f64 {
+        self.value(t, Self::gust_sines(t))
+    }
+
+    /// sin(0.5 t) and sin(50 t), the gust's two components.
+    fn gust_sines(t: f64) -> [f64; 2] {
+        [(0.5 * t).sin(), (50.0 * t).sin()]
+    }
+
+    /// [`Disturbance::at`] given the gust's sines at `t`.
+    fn value(&self, t: f64, gust: [f64; 2]) -> f64 {
         match *self {
-            Self::Gust { low, high } => low * (0.5 * t).sin() + high * (50.0 * t).sin(),
+            Self::Gust { low, high } => low * gust[0] + high * gust[1],
             Self::Constant(v) => v,
             Self::Step { at, value } => {
                 if t >= at {
