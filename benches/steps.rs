@@ -1,10 +1,13 @@
 //! Criterion benchmarks of the inner loops: the controller step (both axes) in f64, f32 and
 //! fixed point, the observer and the sliding law alone, one plant RK4 step, the closed loop per
 //! simulated second of `paper-sim`, and a 1 000-draw sweep. Inputs come from a seeded sequence
-//! and pass through `black_box`, so nothing is constant-folded.
+//! and pass through `black_box`, so nothing is constant-folded. Per-step figures come from one
+//! tight loop of criterion's chosen number of steps (`iter_custom`), so they exclude its
+//! per-iteration closure call.
 
 use std::hint::black_box;
 use std::sync::atomic::AtomicUsize;
+use std::time::Instant;
 
 use ce150_core::{
     Controller, ControllerConfig, DisturbanceObserver, I8F24, ObserverConfig, Params, Plant,
@@ -17,23 +20,34 @@ fn inputs() -> Vec<[f64; 4]> {
     ce150_suite::seeded_inputs(1024)
 }
 
+/// Times `iters` calls of `step(i)` (i cycling through the 1024 inputs) in one tight loop, so
+/// the figure is the step's own cost, without criterion's per-iteration closure call.
+fn per_step(c: &mut Criterion, name: &str, mut step: impl FnMut(usize)) {
+    c.bench_function(name, |b| {
+        b.iter_custom(|iters| {
+            let t = Instant::now();
+            for i in 0..iters as usize {
+                step(i & 1023);
+            }
+            t.elapsed()
+        })
+    });
+}
+
 fn controller_step<S: Scalar>(c: &mut Criterion, name: &str, preset: Preset) {
     let cfg = ControllerConfig::preset(preset, &Params::default());
     let ctl = Controller::<S>::new(&cfg, 1e-3).unwrap();
     let data: Vec<[S; 4]> = inputs().iter().map(|v| v.map(S::from_f64)).collect();
     let mut s = ctl.init([S::ZERO; 2], [S::from_f64(0.56), S::from_f64(0.03)]);
-    let mut i = 0;
-    c.bench_function(
+    per_step(
+        c,
         &format!("controller step, both axes, {name}, {}", preset.name()),
-        |b| {
-            b.iter(|| {
-                let d = &data[i & 1023];
-                i += 1;
-                black_box(
-                    ctl.step(&mut s, black_box([d[0], d[1]]), black_box([d[2], d[3]]))
-                        .u,
-                )
-            })
+        |i| {
+            let d = &data[i];
+            black_box(
+                ctl.step(&mut s, black_box([d[0], d[1]]), black_box([d[2], d[3]]))
+                    .u,
+            );
         },
     );
 }
@@ -43,13 +57,9 @@ fn parts(c: &mut Criterion) {
     let dob =
         DisturbanceObserver::<f64>::new(&ObserverConfig { l1: 25.0, l2: 10.0 }, 1e-3).unwrap();
     let mut s = dob.rest_state(0.0);
-    let mut i = 0;
-    c.bench_function("observer step, f64", |b| {
-        b.iter(|| {
-            let d = &data[i & 1023];
-            i += 1;
-            black_box(dob.step(&mut s, black_box(d[0]), black_box(d[1])))
-        })
+    per_step(c, "observer step, f64", |i| {
+        let d = &data[i];
+        black_box(dob.step(&mut s, black_box(d[0]), black_box(d[1])));
     });
     let smc = SlidingSurface::<f64>::new(&SlidingConfig {
         alpha: 0.75,
@@ -57,12 +67,9 @@ fn parts(c: &mut Criterion) {
         ..SlidingConfig::PAPER_ELEVATION
     })
     .unwrap();
-    c.bench_function("sliding law, f64", |b| {
-        b.iter(|| {
-            let d = &data[i & 1023];
-            i += 1;
-            black_box(smc.desired_acceleration(black_box(d[0]), black_box(d[1]), black_box(d[2])))
-        })
+    per_step(c, "sliding law, f64", |i| {
+        let d = &data[i];
+        black_box(smc.desired_acceleration(black_box(d[0]), black_box(d[1]), black_box(d[2])));
     });
 }
 
@@ -71,14 +78,10 @@ fn plant_step<T: nalgebra::RealField + Copy>(c: &mut Criterion, name: &str) {
     let data = inputs();
     let mut x = plant.trimmed_state(0.0, 0.0);
     let conv = |v: f64| nalgebra::convert::<f64, T>(v);
-    let mut i = 0;
-    c.bench_function(&format!("plant RK4 step, {name}"), |b| {
-        b.iter(|| {
-            let d = &data[i & 1023];
-            i += 1;
-            let u = [conv(0.56 + 0.1 * d[0]), conv(0.03 + 0.1 * d[1])];
-            black_box(plant.step(&mut x, black_box(u), [conv(0.0), conv(0.0)], conv(1e-3)))
-        })
+    per_step(c, &format!("plant RK4 step, {name}"), |i| {
+        let d = &data[i];
+        let u = [conv(0.56 + 0.1 * d[0]), conv(0.03 + 0.1 * d[1])];
+        black_box(plant.step(&mut x, black_box(u), [conv(0.0), conv(0.0)], conv(1e-3)));
     });
 }
 
