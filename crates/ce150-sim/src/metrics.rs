@@ -103,7 +103,7 @@ pub fn axis(tr: &Trace, program: &Program, axis: usize, dt: f64, duration: f64) 
     let u = &tr.u[axis];
     m.total_variation = u.windows(2).map(|w| (w[1] - w[0]).abs()).sum();
     // First-order low-pass at the corner; the residual is the chattering.
-    let a = (-2.0 * std::f64::consts::PI * CHATTER_CORNER_HZ * dt).exp();
+    let a = libm::exp(-2.0 * std::f64::consts::PI * CHATTER_CORNER_HZ * dt);
     let mut lp = u.first().copied().unwrap_or(0.0);
     let mut acc = 0.0;
     for &v in u {

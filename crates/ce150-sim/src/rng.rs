@@ -43,8 +43,9 @@ impl Rng {
         }
         let u1 = 1.0 - self.uniform(); // (0, 1]
         let u2 = self.uniform();
-        let r = (-2.0 * u1.ln()).sqrt();
-        let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
+        // libm, not the platform's: the same noise on every machine.
+        let r = (-2.0 * libm::log(u1)).sqrt();
+        let (s, c) = libm::sincos(2.0 * std::f64::consts::PI * u2);
         self.spare = Some(r * s);
         r * c
     }

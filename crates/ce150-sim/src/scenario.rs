@@ -75,7 +75,7 @@ impl Segment {
                 at,
                 amplitude,
                 frequency,
-            } => level + amplitude * (2.0 * std::f64::consts::PI * frequency * (t - at)).sin(),
+            } => level + amplitude * libm::sin(2.0 * std::f64::consts::PI * frequency * (t - at)),
         }
     }
 
@@ -225,7 +225,7 @@ impl DisturbanceSignal {
                         sum = vec![0.0; n];
                     }
                     // Exact discretisation of dx = −ω x dt + σ√(2ω) dW, started stationary.
-                    let a = (-bandwidth * sc.dt).exp();
+                    let a = libm::exp(-bandwidth * sc.dt);
                     let b = std * (1.0 - a * a).sqrt();
                     let mut rng = Rng::new(seed);
                     let mut x = std * rng.normal();
@@ -325,7 +325,8 @@ impl Disturbance {
 
     /// sin(0.5 t) and sin(50 t), the gust's two components.
     fn gust_sines(t: f64) -> [f64; 2] {
-        [(0.5 * t).sin(), (50.0 * t).sin()]
+        // libm, like the plant: the same values on every platform.
+        [libm::sin(0.5 * t), libm::sin(50.0 * t)]
     }
 
     /// [`Disturbance::at`] given the gust's sines at `t`.
