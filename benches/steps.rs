@@ -104,6 +104,17 @@ fn runs(c: &mut Criterion) {
     g.bench_function("nominal, 40 s, paper preset (the comparison's loop)", |b| {
         b.iter(|| black_box(ce150_sim::simulate(black_box(&nominal40), None).unwrap()))
     });
+    // What Python's `simulate` does in Rust: the run, both axes' metrics and the table.
+    g.bench_function("nominal, 40 s, paper preset, with metrics and table", |b| {
+        b.iter(|| {
+            let sc = black_box(&nominal40);
+            let tr = ce150_sim::simulate(sc, None).unwrap();
+            let m = [0, 1]
+                .map(|a| ce150_sim::metrics::axis(&tr, &sc.reference[a], a, sc.dt, sc.duration));
+            let table = ce150_sim::report::markdown(&ce150_sim::report::rows("paper", &m));
+            black_box((tr, table))
+        })
+    });
     g.finish();
     let forty = ce150_sim::Scenario {
         duration: 40.0,
