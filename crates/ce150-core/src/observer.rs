@@ -146,7 +146,7 @@ impl<S: Scalar> DisturbanceObserver<S> {
         // v̂⁺ = w + Φ₀₀(v̂ − w) + Φ₀₁(d̂ − a), d̂⁺ = a + Φ₁₀(v̂ − w) + Φ₁₁(d̂ − a), w = Δq/dt;
         // Φᵢᵢ·x as x.decay(1 − Φᵢᵢ) so that deviations die out exactly.
         let v = s.velocity.decay(self.c_v) + self.cq_v * dq + self.p_vd * dd;
-        // s.a + dd·Φ₂₂ = s.disturbance − dd.decay_step(1 − Φ₂₂).
+        // a + Φ₁₁·dd = d̂ − dd.decay_step(1 − Φ₁₁).
         let d = s.disturbance - dd.decay_step(self.c_d) + self.p_dv * s.velocity - self.cq_d * dq;
         (v, d)
     }

@@ -124,6 +124,25 @@ mod tests {
     }
 
     #[test]
+    fn mean_acceleration_is_the_acceleration_at_the_mean_speed() {
+        let p = Propeller {
+            a: 0.105,
+            b: 0.00936,
+        };
+        let m = p.in_acceleration_units::<f64>(4.37e-3);
+        for (w0, w1) in [
+            (0.0, 0.0),
+            (0.3, 0.5),
+            (-0.2, 0.6),
+            (-1.0, -0.9),
+            (1.0, 1.0),
+        ] {
+            let want = m.acceleration(0.5 * (w0 + w1));
+            assert!((m.mean_acceleration(w0, w1) - want).abs() <= 1e-12 * want.abs().max(1.0));
+        }
+    }
+
+    #[test]
     fn a_purely_quadratic_law_inverts_too() {
         let p = Propeller { a: 0.05, b: 0.0 };
         let m = p.in_acceleration_units::<f64>(4.37e-3);
