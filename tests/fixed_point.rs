@@ -42,25 +42,57 @@ fn command_error(name: &str, preset: Preset) -> f64 {
 }
 
 /// Bound on |u_fixed − u_f64| on the same inputs: 10⁻³ MU, 0.1 % of full scale (measured
-/// 3.7·10⁻⁴ on `nominal` and 5.6·10⁻⁴ on `paper-sim`, largest where σ ≈ 0 and |σ|^½ magnifies
-/// rounding).
+/// with the actuator-aware preset 3.6·10⁻⁴ on `nominal` and 5.5·10⁻⁴ on `paper-sim`, largest
+/// where σ ≈ 0 and |σ|^½ magnifies rounding; `dob` and `pid` stay below 2·10⁻⁴).
 const COMMAND_BOUND: f64 = 1e-3;
+
+/// The presets whose laws are continuous in σ. The paper's sign law is not: where σ is within
+/// rounding of 0 the two arithmetics may pick opposite signs, so its commands differ by the
+/// switching amplitude at those samples, and it is compared on its closed loop's IAE instead.
+const CONTINUOUS: [Preset; 3] = [Preset::ActuatorAware, Preset::Dob, Preset::Pid];
 
 #[test]
 fn fixed_point_commands_stay_within_the_stated_bound_of_f64() {
+    for preset in CONTINUOUS {
+        for name in ["nominal", "paper-sim"] {
+            let e = command_error(name, preset);
+            eprintln!("{} {name}: max |Δu| = {e:e} MU", preset.name());
+            assert!(e < COMMAND_BOUND, "{} {name}: {e}", preset.name());
+        }
+    }
+}
+
+/// The sign law limit-cycles, and the cycle's phase is as sensitive as the sign itself; the
+/// integral of its error is not.
+#[test]
+fn fixed_point_sign_law_closed_loops_have_the_f64_iae_within_5_percent() {
     for name in ["nominal", "paper-sim"] {
-        let e = command_error(name, Preset::ActuatorAware);
-        eprintln!("{name}: max |Δu| = {e:e} MU");
-        assert!(e < COMMAND_BOUND, "{name}: {e}");
+        let (a, b) = (
+            metrics_of::<f64>(name, Preset::Paper),
+            metrics_of::<I8F24>(name, Preset::Paper),
+        );
+        for axis in 0..2 {
+            let rel = (a[axis].iae - b[axis].iae).abs() / a[axis].iae;
+            eprintln!("paper {name} axis {axis} iae: {:.3} %", 100.0 * rel);
+            assert!(
+                rel < 0.05,
+                "paper {name} axis {axis}: {} vs {}",
+                a[axis].iae,
+                b[axis].iae
+            );
+        }
     }
 }
 
 #[test]
 fn fixed_point_closed_loops_are_within_5_percent_of_f64() {
-    for name in ["nominal", "paper-sim"] {
+    for (preset, name) in CONTINUOUS
+        .iter()
+        .flat_map(|p| ["nominal", "paper-sim"].map(|n| (*p, n)))
+    {
         let (a, b) = (
-            metrics_of::<f64>(name, Preset::ActuatorAware),
-            metrics_of::<I8F24>(name, Preset::ActuatorAware),
+            metrics_of::<f64>(name, preset),
+            metrics_of::<I8F24>(name, preset),
         );
         for axis in 0..2 {
             let (x, y) = (&a[axis], &b[axis]);
@@ -74,8 +106,9 @@ fn fixed_point_closed_loops_are_within_5_percent_of_f64() {
                 ("total_variation", x.total_variation, y.total_variation),
             ] {
                 let rel = (p - q).abs() / p.abs().max(1e-12);
+                let n = preset.name();
                 eprintln!(
-                    "{name} axis {axis} {what}: f64 {p:.6e} fixed {q:.6e} ({:.3} %)",
+                    "{n} {name} axis {axis} {what}: f64 {p:.6e} fixed {q:.6e} ({:.3} %)",
                     100.0 * rel
                 );
                 // Steady-state errors of the nominal run are ~1e-5 rad, where the finite-time law
@@ -84,7 +117,7 @@ fn fixed_point_closed_loops_are_within_5_percent_of_f64() {
                 let floor = if what.starts_with("sse") { 1e-5 } else { 0.0 };
                 assert!(
                     rel < 0.05 || (p - q).abs() < floor,
-                    "{name} axis {axis} {what}: {p} vs {q}"
+                    "{n} {name} axis {axis} {what}: {p} vs {q}"
                 );
             }
         }

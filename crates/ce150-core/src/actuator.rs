@@ -5,7 +5,7 @@
 use nalgebra::Matrix2;
 
 use crate::discretize::zoh;
-use crate::error::{ConfigError, non_negative, positive};
+use crate::error::{ConfigError, coefficient, non_negative, positive};
 use crate::scalar::Scalar;
 
 /// Settings of the actuator model for one axis.
@@ -34,21 +34,26 @@ struct Lti2<S> {
 }
 
 impl<S: Scalar> Lti2<S> {
-    fn new(a: Matrix2<f64>, b: [f64; 2], dt: f64) -> Self {
+    fn new(
+        a: Matrix2<f64>,
+        b: [f64; 2],
+        dt: f64,
+        field: &'static str,
+    ) -> Result<Self, ConfigError> {
         let (phi, _) = zoh(&a, dt);
         let inv = a
             .try_inverse()
             .expect("a stable system has an invertible A");
         let e = -(inv * nalgebra::Vector2::new(b[0], b[1]));
         debug_assert!((e[0] - 1.0).abs() < 1e-9, "first state's DC gain is 1");
-        let c = S::from_f64;
-        Self {
-            c0: c(1.0 - phi[(0, 0)]),
-            p01: c(phi[(0, 1)]),
-            p10: c(phi[(1, 0)]),
-            c1: c(1.0 - phi[(1, 1)]),
-            e1: c(e[1]),
-        }
+        let c = |x: f64| coefficient::<S>(x, field);
+        Ok(Self {
+            c0: c(1.0 - phi[(0, 0)])?,
+            p01: c(phi[(0, 1)])?,
+            p10: c(phi[(1, 0)])?,
+            c1: c(1.0 - phi[(1, 1)])?,
+            e1: c(e[1])?,
+        })
     }
 
     #[inline]
@@ -98,19 +103,26 @@ impl<S: Scalar> Actuator<S> {
     pub fn new(cfg: &ActuatorConfig, dt: f64) -> Result<Self, ConfigError> {
         cfg.validate(dt)?;
         let r = 1.0 / cfg.time_constant;
-        let motor = Lti2::new(Matrix2::new(-r, 0.0, r, -r), [r, 0.0], dt);
+        let motor = Lti2::new(
+            Matrix2::new(-r, 0.0, r, -r),
+            [r, 0.0],
+            dt,
+            "motor_time_constant",
+        )?;
         let compensator = if cfg.compensator_time_constant > 0.0 {
             let (t, tf) = (cfg.time_constant, cfg.compensator_time_constant);
             let rf = 1.0 / tf;
+            let field = "compensator_time_constant";
             let filter = Lti2::new(
                 Matrix2::new(0.0, 1.0, -rf * rf, -2.0 * rf),
                 [0.0, rf * rf],
                 dt,
-            );
+                field,
+            )?;
             // u = y + 2Tẏ + T²ÿ with ÿ = (ω_d − y − 2T_f ẏ)/T_f².
             let q = t * t * rf * rf;
-            let c = S::from_f64;
-            Some((filter, [c(q), c(1.0 - q), c(2.0 * t - 2.0 * t * t * rf)]))
+            let c = |x: f64| coefficient::<S>(x, field);
+            Some((filter, [c(q)?, c(1.0 - q)?, c(2.0 * t - 2.0 * t * t * rf)?]))
         } else {
             None
         };

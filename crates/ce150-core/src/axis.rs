@@ -168,7 +168,7 @@ impl<S: Scalar> Axis<S> {
         };
         Ok(Self {
             reference: ReferenceFilter::new(&cfg.reference, dt)?,
-            prop: cfg.propeller.in_acceleration_units(cfg.a_n),
+            prop: cfg.propeller.in_acceleration_units(cfg.a_n)?,
             diff: FilteredDifference::new(diff_tc, dt)?,
             u_max: S::from_f64(cfg.u_max),
             u_min: S::from_f64(-cfg.u_max),

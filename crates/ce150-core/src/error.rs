@@ -18,6 +18,9 @@ pub enum ConfigError {
     /// The sample time is too long for the dynamics the field sets (the discretisation would be
     /// ill-conditioned or alias).
     SampleTimeTooLong(&'static str),
+    /// The field gives a coefficient the controller's number type cannot hold (`I8F24`: a
+    /// magnitude of 128 or more).
+    Unrepresentable(&'static str),
 }
 
 impl ConfigError {
@@ -29,7 +32,8 @@ impl ConfigError {
             | Self::Negative(f)
             | Self::OutOfRange(f)
             | Self::LimitsOutOfOrder(f)
-            | Self::SampleTimeTooLong(f) => f,
+            | Self::SampleTimeTooLong(f)
+            | Self::Unrepresentable(f) => f,
         }
     }
 }
@@ -45,12 +49,29 @@ impl fmt::Display for ConfigError {
             Self::SampleTimeTooLong(n) => {
                 write!(f, "sample time too long for the dynamics set by `{n}`")
             }
+            Self::Unrepresentable(n) => write!(
+                f,
+                "`{n}` gives a coefficient outside the range of the controller's number type"
+            ),
         }
     }
 }
 
 #[cfg(feature = "std")]
 impl std::error::Error for ConfigError {}
+
+/// Coefficient `x` in scalar `S`, or [`ConfigError::Unrepresentable`] naming `field` when `S`
+/// cannot hold it (a fixed-point type would saturate it silently otherwise).
+pub(crate) fn coefficient<S: crate::scalar::Scalar>(
+    x: f64,
+    field: &'static str,
+) -> Result<S, ConfigError> {
+    if S::holds(x) {
+        Ok(S::from_f64(x))
+    } else {
+        Err(ConfigError::Unrepresentable(field))
+    }
+}
 
 /// Checks that `v` is finite and `> 0`.
 pub(crate) fn positive(v: f64, name: &'static str) -> Result<f64, ConfigError> {

@@ -241,6 +241,11 @@ impl Scalar for I8F24 {
         }
     }
 
+    /// |x| < 128 (less half a resolution step).
+    fn holds(x: f64) -> bool {
+        x.is_finite() && x.abs() < 128.0 - 0.5 / ONE_RAW as f64
+    }
+
     fn to_f64(self) -> f64 {
         self.0 as f64 / ONE_RAW as f64
     }

@@ -9,7 +9,7 @@
 use nalgebra::Matrix2;
 
 use crate::discretize::zoh;
-use crate::error::{ConfigError, positive};
+use crate::error::{ConfigError, coefficient, positive};
 use crate::scalar::Scalar;
 
 /// Observer gains and sample time, in physical units.
@@ -111,14 +111,13 @@ impl<S: Scalar> DisturbanceObserver<S> {
         cfg.validate(dt)?;
         let (l1, l2) = (cfg.l1, cfg.l2);
         let (phi, _) = zoh(&Matrix2::new(-l2, -1.0, l1, 0.0), dt);
-        let c = S::from_f64;
         Ok(Self {
-            c_v: c(1.0 - phi[(0, 0)]),
-            cq_v: c((1.0 - phi[(0, 0)]) / dt),
-            p_vd: c(phi[(0, 1)]),
-            p_dv: c(phi[(1, 0)]),
-            cq_d: c(phi[(1, 0)] / dt),
-            c_d: c(1.0 - phi[(1, 1)]),
+            c_v: coefficient(1.0 - phi[(0, 0)], "l2")?,
+            cq_v: coefficient((1.0 - phi[(0, 0)]) / dt, "l2")?,
+            p_vd: coefficient(phi[(0, 1)], "l2")?,
+            p_dv: coefficient(phi[(1, 0)], "l1")?,
+            cq_d: coefficient(phi[(1, 0)] / dt, "l1")?,
+            c_d: coefficient(1.0 - phi[(1, 1)], "l1")?,
         })
     }
 

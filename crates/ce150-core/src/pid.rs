@@ -1,7 +1,7 @@
 //! The classical baseline: PID per axis with a filtered derivative and back-calculation
 //! anti-windup, acting directly in machine units.
 
-use crate::error::{ConfigError, non_negative, positive};
+use crate::error::{ConfigError, coefficient, non_negative, positive};
 use crate::scalar::Scalar;
 
 /// PID gains in physical units. The error is e = q_ref − q (rad).
@@ -49,10 +49,10 @@ impl<S: Scalar> Pid<S> {
     pub fn new(cfg: &PidConfig, dt: f64) -> Result<Self, ConfigError> {
         cfg.validate(dt)?;
         Ok(Self {
-            kp: S::from_f64(cfg.kp),
-            ki_dt: S::from_f64(cfg.ki * dt),
-            kd: S::from_f64(cfg.kd),
-            track_dt: S::from_f64(dt / cfg.tracking_time_constant),
+            kp: coefficient(cfg.kp, "kp")?,
+            ki_dt: coefficient(cfg.ki * dt, "ki")?,
+            kd: coefficient(cfg.kd, "kd")?,
+            track_dt: coefficient(dt / cfg.tracking_time_constant, "tracking_time_constant")?,
         })
     }
 

@@ -1,6 +1,7 @@
 //! The propeller law τ = a ω|ω| + b ω (model.md §2: the paper's quadratic made odd) and its
 //! static inverse, the map from a torque demand to a motor command.
 
+use crate::error::{ConfigError, coefficient};
 use crate::scalar::Scalar;
 
 /// Propeller torque law τ(ω) = a ω|ω| + b ω; `a` in N·m/MU², `b` in N·m/MU.
@@ -26,7 +27,11 @@ impl Propeller {
 
     /// Precomputed coefficients of the law and its inverse in scalar `S`, scaled so that they
     /// act on torques expressed as accelerations of inertia `a_n` (τ / a_N, rad/s²).
-    pub fn in_acceleration_units<S: Scalar>(&self, a_n: f64) -> PropellerMap<S> {
+    /// [`ConfigError::Unrepresentable`] (`propeller_a`) when `S` cannot hold a coefficient.
+    pub fn in_acceleration_units<S: Scalar>(
+        &self,
+        a_n: f64,
+    ) -> Result<PropellerMap<S>, ConfigError> {
         // τ/a_N = (a/a_N) ω|ω| + (b/a_N) ω. The inverse ω = (√(b² + 4a·a_N·acc) − b)/2a is
         // written as c·√(h + g·acc) − off with every coefficient of order one, so that a
         // fixed-point scalar resolves it: b² (~1e-4) would otherwise sit at its resolution.
@@ -43,17 +48,18 @@ impl Propeller {
             let s = (gain * limit / 64.0).max(1.0);
             (libm::sqrt(s), 0.0, gain / s, 0.0)
         };
-        PropellerMap {
-            qa: S::from_f64(self.a / a_n),
-            qb: S::from_f64(self.b / a_n),
-            qa_sum: S::from_f64(0.25 * self.a / a_n),
-            qb_sum: S::from_f64(0.5 * self.b / a_n),
-            c: S::from_f64(c),
-            h: S::from_f64(h),
-            g: S::from_f64(g),
-            off: S::from_f64(off),
-            limit: S::from_f64(limit),
-        }
+        let k = |x: f64| coefficient::<S>(x, "propeller_a");
+        Ok(PropellerMap {
+            qa: k(self.a / a_n)?,
+            qb: k(self.b / a_n)?,
+            qa_sum: k(0.25 * self.a / a_n)?,
+            qb_sum: k(0.5 * self.b / a_n)?,
+            c: k(c)?,
+            h: k(h)?,
+            g: k(g)?,
+            off: k(off)?,
+            limit: k(limit)?,
+        })
     }
 }
 
@@ -112,13 +118,13 @@ mod tests {
         };
         for w in [-1.0, -0.4, -1e-3, 0.0, 1e-3, 0.2, 0.561, 1.0] {
             assert!((p.speed_for(p.torque(w)) - w).abs() < 1e-12);
-            let m = p.in_acceleration_units::<f64>(4.37e-3);
+            let m = p.in_acceleration_units::<f64>(4.37e-3).unwrap();
             let acc = m.acceleration(w);
             assert!((acc - p.torque(w) / 4.37e-3).abs() < 1e-9);
             assert!((m.speed_for(acc) - w).abs() < 1e-12);
         }
         // Beyond the clamp: twice full speed, either sign.
-        let m = p.in_acceleration_units::<f64>(4.37e-3);
+        let m = p.in_acceleration_units::<f64>(4.37e-3).unwrap();
         assert!((m.speed_for(1e6) - 2.0).abs() < 1e-12);
         assert!((m.speed_for(-1e6) + 2.0).abs() < 1e-12);
     }
@@ -129,7 +135,7 @@ mod tests {
             a: 0.105,
             b: 0.00936,
         };
-        let m = p.in_acceleration_units::<f64>(4.37e-3);
+        let m = p.in_acceleration_units::<f64>(4.37e-3).unwrap();
         for (w0, w1) in [
             (0.0, 0.0),
             (0.3, 0.5),
@@ -145,7 +151,7 @@ mod tests {
     #[test]
     fn a_purely_quadratic_law_inverts_too() {
         let p = Propeller { a: 0.05, b: 0.0 };
-        let m = p.in_acceleration_units::<f64>(4.37e-3);
+        let m = p.in_acceleration_units::<f64>(4.37e-3).unwrap();
         for w in [-1.5, -0.3, 0.0, 0.7, 1.0] {
             assert!((m.speed_for(m.acceleration(w)) - w).abs() < 1e-12, "{w}");
         }

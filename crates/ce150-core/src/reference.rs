@@ -7,7 +7,7 @@
 //! coefficient is at least (ωdt)²/2, so a Q7.24 scalar resolves it; the companion form
 //! (q, q̇, q̈) has input coefficients of (ωdt)³/6 ≈ 10⁻⁹ that fixed point rounds to zero.
 
-use crate::error::{ConfigError, positive};
+use crate::error::{ConfigError, coefficient, positive};
 use crate::scalar::Scalar;
 
 /// Reference filter settings.
@@ -84,17 +84,17 @@ impl<S: Scalar> ReferenceFilter<S> {
         let w = cfg.bandwidth;
         let a = w * dt;
         let p = libm::exp(-a);
-        let c = S::from_f64;
+        let (b, lo, hi) = ("reference_bandwidth", "reference_min", "reference_max");
         Ok(Self {
-            c: c(1.0 - p),
-            ap: c(a * p),
-            a2p: c(0.5 * a * a * p),
-            w: c(w),
-            w2: c(w * w),
-            min: c(cfg.min),
-            max: c(cfg.max),
-            centre: c(0.5 * (cfg.min + cfg.max)),
-            half_width: c(0.5 * (cfg.max - cfg.min)),
+            c: coefficient(1.0 - p, b)?,
+            ap: coefficient(a * p, b)?,
+            a2p: coefficient(0.5 * a * a * p, b)?,
+            w: coefficient(w, b)?,
+            w2: coefficient(w * w, b)?,
+            min: coefficient(cfg.min, lo)?,
+            max: coefficient(cfg.max, hi)?,
+            centre: coefficient(0.5 * (cfg.min + cfg.max), hi)?,
+            half_width: coefficient(0.5 * (cfg.max - cfg.min), hi)?,
         })
     }
 

@@ -27,6 +27,11 @@ pub trait Scalar:
     /// Conversion from a precomputed `f64` coefficient (rounding, saturating where the type is
     /// bounded). Used off the step path, and for the measurements entering it.
     fn from_f64(x: f64) -> Self;
+    /// Whether `from_f64(x)` keeps `x` to this type's resolution (no saturation): constructors
+    /// reject coefficients it cannot hold. Floats: finite values.
+    fn holds(x: f64) -> bool {
+        x.is_finite()
+    }
     /// Conversion to `f64`, for logging and comparison; not used on the step path.
     fn to_f64(self) -> f64;
     /// Absolute value.

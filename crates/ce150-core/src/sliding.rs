@@ -1,6 +1,6 @@
 //! The sliding surface σ = ė + k₁e (16) and the reaching law of eqs (22)–(27).
 
-use crate::error::{ConfigError, in_range, non_negative, positive};
+use crate::error::{ConfigError, coefficient, in_range, non_negative, positive};
 use crate::scalar::Scalar;
 
 /// Sliding-mode gains in physical units.
@@ -88,7 +88,7 @@ impl<S: Scalar> SlidingSurface<S> {
         } else if beta <= 1e-12 {
             if w > 0.0 {
                 Law::SaturatedSign {
-                    inv_w: S::from_f64(1.0 / w),
+                    inv_w: coefficient(1.0 / w, "boundary_layer")?,
                 }
             } else {
                 Law::Sign
@@ -97,8 +97,11 @@ impl<S: Scalar> SlidingSurface<S> {
             // α = ¾: |σ|^½ is a square root, far cheaper than a general power (and exact in
             // fixed point).
             Law::Root {
-                w: S::from_f64(w),
-                slope: S::from_f64(if w > 0.0 { 1.0 / libm::sqrt(w) } else { 0.0 }),
+                w: coefficient(w, "boundary_layer")?,
+                slope: coefficient(
+                    if w > 0.0 { 1.0 / libm::sqrt(w) } else { 0.0 },
+                    "boundary_layer",
+                )?,
             }
         } else {
             let slope = if w > 0.0 {
@@ -107,14 +110,14 @@ impl<S: Scalar> SlidingSurface<S> {
                 0.0
             };
             Law::Power {
-                beta: S::from_f64(beta),
-                w: S::from_f64(w),
-                slope: S::from_f64(slope),
+                beta: coefficient(beta, "alpha")?,
+                w: coefficient(w, "boundary_layer")?,
+                slope: coefficient(slope, "boundary_layer")?,
             }
         };
         Ok(Self {
-            k: S::from_f64(cfg.k),
-            k1: S::from_f64(cfg.k1),
+            k: coefficient(cfg.k, "k")?,
+            k1: coefficient(cfg.k1, "k1")?,
             law,
         })
     }
@@ -157,6 +160,19 @@ impl<S: Scalar> SlidingSurface<S> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_gain_fixed_point_cannot_hold_is_rejected_by_name() {
+        let big = SlidingConfig {
+            k: 200.0,
+            ..SlidingConfig::PAPER_ELEVATION
+        };
+        assert!(SlidingSurface::<f64>::new(&big).is_ok());
+        assert_eq!(
+            SlidingSurface::<crate::I8F24>::new(&big),
+            Err(ConfigError::Unrepresentable("k"))
+        );
+    }
 
     #[test]
     fn laws_match_their_formulas() {

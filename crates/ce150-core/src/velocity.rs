@@ -1,6 +1,6 @@
 //! Velocity from position samples: a first-order filtered difference.
 
-use crate::error::{ConfigError, positive};
+use crate::error::{ConfigError, coefficient, positive};
 use crate::scalar::Scalar;
 
 /// Where the cascade takes its velocity from.
@@ -20,6 +20,10 @@ pub enum VelocitySource {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FilteredDifference<S> {
     a: S,
+    /// 2ᵖ when (1 − a)/dt is too large for `S` (fixed point): Δq is scaled up first and the
+    /// gain stored as (1 − a)/(dt·2ᵖ). A power of two scales exactly, so floats, which never
+    /// need it, would get the same bits either way.
+    pre: Option<S>,
     gain: S,
 }
 
@@ -47,9 +51,15 @@ impl<S: Scalar> FilteredDifference<S> {
         } else {
             0.0
         };
+        let mut gain = (1.0 - a) / dt;
+        let mut pre = 1.0;
+        while !S::holds(gain) && pre < 1024.0 {
+            (gain, pre) = (0.5 * gain, 2.0 * pre);
+        }
         Ok(Self {
             a: S::from_f64(a),
-            gain: S::from_f64((1.0 - a) / dt),
+            pre: (pre > 1.0).then(|| S::from_f64(pre)),
+            gain: coefficient(gain, "velocity_time_constant")?,
         })
     }
 
@@ -64,8 +74,37 @@ impl<S: Scalar> FilteredDifference<S> {
     /// New velocity estimate from the position sample `q`, rad/s.
     #[inline]
     pub fn step(&self, s: &mut DifferenceState<S>, q: S) -> S {
-        s.v = self.a * s.v + self.gain * (q - s.q_prev);
+        let dq = q - s.q_prev;
+        let dq = match self.pre {
+            Some(p) => dq * p,
+            None => dq,
+        };
+        s.v = self.a * s.v + self.gain * dq;
         s.q_prev = q;
         s.v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::I8F24;
+
+    /// A 5 ms filter at 1 kHz has a gain (1 − a)/dt ≈ 181 per rad, beyond I8F24's range: the
+    /// power-of-two prescale keeps the fixed-point estimate on the f64 one.
+    #[test]
+    fn a_large_gain_is_prescaled_in_fixed_point() {
+        let (a, b) = (
+            FilteredDifference::<f64>::new(0.005, 1e-3).unwrap(),
+            FilteredDifference::<I8F24>::new(0.005, 1e-3).unwrap(),
+        );
+        assert!(a.pre.is_none() && b.pre.is_some());
+        let (mut sa, mut sb) = (a.rest_state(0.0), b.rest_state(I8F24::ZERO));
+        for k in 1..=200 {
+            let q = 0.5 * k as f64 * 1e-3; // 0.5 rad/s ramp
+            let (va, vb) = (a.step(&mut sa, q), b.step(&mut sb, I8F24::from_f64(q)));
+            assert!((va - vb.to_f64()).abs() < 1e-3, "{k}: {va} vs {vb:?}");
+        }
+        assert!((sa.v - 0.5).abs() < 1e-6);
     }
 }
