@@ -20,10 +20,11 @@ pub enum VelocitySource {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FilteredDifference<S> {
     a: S,
-    /// 2ᵖ when (1 − a)/dt is too large for `S` (fixed point): Δq is scaled up first and the
-    /// gain stored as (1 − a)/(dt·2ᵖ). A power of two scales exactly, so floats, which never
-    /// need it, would get the same bits either way.
-    pre: Option<S>,
+    /// 2ᵖ, with p > 0 when (1 − a)/dt is too large for `S` (fixed point): Δq is scaled up
+    /// first and the gain stored as (1 − a)/(dt·2ᵖ). A power of two scales exactly, so the
+    /// result is the same bits as one product would give; floats always have p = 0 (one
+    /// multiply by 1 off the critical path is cheaper than a branch).
+    pre: S,
     gain: S,
 }
 
@@ -58,7 +59,7 @@ impl<S: Scalar> FilteredDifference<S> {
         }
         Ok(Self {
             a: S::from_f64(a),
-            pre: (pre > 1.0).then(|| S::from_f64(pre)),
+            pre: S::from_f64(pre),
             gain: coefficient(gain, "velocity_time_constant")?,
         })
     }
@@ -74,12 +75,7 @@ impl<S: Scalar> FilteredDifference<S> {
     /// New velocity estimate from the position sample `q`, rad/s.
     #[inline]
     pub fn step(&self, s: &mut DifferenceState<S>, q: S) -> S {
-        let dq = q - s.q_prev;
-        let dq = match self.pre {
-            Some(p) => dq * p,
-            None => dq,
-        };
-        s.v = self.a * s.v + self.gain * dq;
+        s.v = self.a * s.v + self.gain * ((q - s.q_prev) * self.pre);
         s.q_prev = q;
         s.v
     }
@@ -98,7 +94,7 @@ mod tests {
             FilteredDifference::<f64>::new(0.005, 1e-3).unwrap(),
             FilteredDifference::<I8F24>::new(0.005, 1e-3).unwrap(),
         );
-        assert!(a.pre.is_none() && b.pre.is_some());
+        assert!(a.pre == 1.0 && b.pre > I8F24::ONE);
         let (mut sa, mut sb) = (a.rest_state(0.0), b.rest_state(I8F24::ZERO));
         for k in 1..=200 {
             let q = 0.5 * k as f64 * 1e-3; // 0.5 rad/s ramp
