@@ -30,6 +30,12 @@ fn count_controller<S: Scalar>(ctl: &Controller<S>, data: &[[S; 4]]) -> S {
     acc
 }
 
+/// Builds the controller in `S` at 1 kHz and counts it on `data` converted to `S`.
+fn controller<S: Scalar>(cfg: &ControllerConfig, data: &[[f64; 4]]) {
+    let ctl = Controller::<S>::new(cfg, 1e-3).unwrap();
+    black_box(count_controller(&ctl, &convert::<S>(data)));
+}
+
 #[inline(never)]
 fn count_observer(dob: &DisturbanceObserver<f64>, data: &[[f64; 4]]) -> f64 {
     let mut s = dob.rest_state(0.0);
@@ -73,26 +79,11 @@ fn main() {
     let cfg = ControllerConfig::preset(Preset::ActuatorAware, &Params::default());
     let paper = ControllerConfig::preset(Preset::Paper, &Params::default());
     match name.as_str() {
-        "controller_f64_paper" => {
-            let ctl = Controller::<f64>::new(&paper, 1e-3).unwrap();
-            black_box(count_controller(&ctl, &data));
-        }
-        "controller_i8f24_paper" => {
-            let ctl = Controller::<I8F24>::new(&paper, 1e-3).unwrap();
-            black_box(count_controller(&ctl, &convert::<I8F24>(&data)));
-        }
-        "controller_f64" => {
-            let ctl = Controller::<f64>::new(&cfg, 1e-3).unwrap();
-            black_box(count_controller(&ctl, &data));
-        }
-        "controller_f32" => {
-            let ctl = Controller::<f32>::new(&cfg, 1e-3).unwrap();
-            black_box(count_controller(&ctl, &convert::<f32>(&data)));
-        }
-        "controller_i8f24" => {
-            let ctl = Controller::<I8F24>::new(&cfg, 1e-3).unwrap();
-            black_box(count_controller(&ctl, &convert::<I8F24>(&data)));
-        }
+        "controller_f64_paper" => controller::<f64>(&paper, &data),
+        "controller_i8f24_paper" => controller::<I8F24>(&paper, &data),
+        "controller_f64" => controller::<f64>(&cfg, &data),
+        "controller_f32" => controller::<f32>(&cfg, &data),
+        "controller_i8f24" => controller::<I8F24>(&cfg, &data),
         "observer_f64" => {
             let dob =
                 DisturbanceObserver::new(&ObserverConfig { l1: 25.0, l2: 10.0 }, 1e-3).unwrap();

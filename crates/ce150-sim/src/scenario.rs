@@ -285,19 +285,11 @@ impl<'a> MemoDisturbance<'a> {
     pub fn new(signal: &'a DisturbanceSignal) -> Self {
         Self {
             signal,
-            times: Default::default(),
+            // NaN equals nothing: no time is remembered yet.
+            times: std::array::from_fn(|_| core::cell::Cell::new(f64::NAN)),
             values: Default::default(),
             next: core::cell::Cell::new(0),
         }
-        .forgetting()
-    }
-
-    /// No time remembered (NaN equals nothing).
-    fn forgetting(self) -> Self {
-        for t in &self.times {
-            t.set(f64::NAN);
-        }
-        self
     }
 
     /// The disturbance at `t`, rad/s².
