@@ -5,7 +5,7 @@
 use nalgebra::Matrix2;
 
 use crate::discretize::zoh;
-use crate::error::{ConfigError, coefficient, non_negative, positive};
+use crate::error::{ConfigError, gain, non_negative, positive};
 use crate::scalar::Scalar;
 
 /// Settings of the actuator model for one axis.
@@ -18,59 +18,88 @@ pub struct ActuatorConfig {
     pub compensator_time_constant: f64,
 }
 
-/// One 2×2 ZOH system with scalar input, ẋ = Ax + bu, stepped in deviation form
-/// x⁺ = e·u + Φ(x − e·u) about its equilibrium e·u (e = −A⁻¹b): exact for a held input, and
-/// the equilibrium stays exact in fixed point (Φᵢᵢ·x as x.decay(1 − Φᵢᵢ)). Both systems here
-/// (the motor model and the compensator's filter) have e₀ = 1, which saves a multiply.
+/// The motor model: two equal lags 1/(Ts + 1) in cascade, x₀ → x₁ = rotor speed, advanced in
+/// deviation form from the exact zero-order-hold solution Φ = p·[[1, 0], [a, 1]],
+/// p = e^(−dt/T), a = dt/T: x⁺ = u + Φ(x − u). Its equilibrium is exact in any arithmetic.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Lti2<S> {
-    /// 1 − Φ₀₀, Φ₀₁, Φ₁₀, 1 − Φ₁₁.
-    c0: S,
-    p01: S,
-    p10: S,
-    c1: S,
-    /// e₁ (e₀ = 1).
-    e1: S,
+struct MotorLag<S: Scalar> {
+    /// 1 − p.
+    c: S::Gain,
+    /// a·p.
+    ap: S::Gain,
 }
 
-impl<S: Scalar> Lti2<S> {
-    fn new(
-        a: Matrix2<f64>,
-        b: [f64; 2],
-        dt: f64,
-        field: &'static str,
-    ) -> Result<Self, ConfigError> {
-        let (phi, _) = zoh(&a, dt);
-        let inv = a
-            .try_inverse()
-            .expect("a stable system has an invertible A");
-        let e = -(inv * nalgebra::Vector2::new(b[0], b[1]));
-        debug_assert!((e[0] - 1.0).abs() < 1e-9, "first state's DC gain is 1");
-        let c = |x: f64| coefficient::<S>(x, field);
+impl<S: Scalar> MotorLag<S> {
+    fn new(time_constant: f64, dt: f64) -> Result<Self, ConfigError> {
+        let a = dt / time_constant;
+        let p = libm::exp(-a);
+        let field = "motor_time_constant";
         Ok(Self {
-            c0: c(1.0 - phi[(0, 0)])?,
-            p01: c(phi[(0, 1)])?,
-            p10: c(phi[(1, 0)])?,
-            c1: c(1.0 - phi[(1, 1)])?,
-            e1: c(e[1])?,
+            c: gain::<S>(1.0 - p, field)?,
+            ap: gain::<S>(a * p, field)?,
         })
     }
 
     #[inline]
     fn advance(&self, x: &mut [S; 2], u: S) {
-        let (d0, d1) = (x[0] - u, x[1] - self.e1 * u);
+        let (d0, d1) = (x[0] - u, x[1] - u);
         *x = [
-            x[0] - d0.decay_step(self.c0) + self.p01 * d1,
-            x[1] + self.p10 * d0 - d1.decay_step(self.c1),
+            x[0] - d0.decay_step(self.c),
+            x[1] - d1.decay_step(self.c) + d0.scale(self.ap),
         ];
     }
 }
 
+/// The compensator's filter 1/(T_f s + 1)², in companion form (y, ẏ), ZOH-exact and stepped
+/// in deviation form about its equilibrium (w, 0): x⁺ = (w, 0) + Φ(x − (w, 0)), with Φᵢᵢ·x
+/// written as x − x.decay_step(1 − Φᵢᵢ) so that the equilibrium stays exact in fixed point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Prefilter<S: Scalar> {
+    /// 1 − Φ₀₀, Φ₀₁, Φ₁₀, 1 − Φ₁₁.
+    c0: S::Gain,
+    p01: S::Gain,
+    p10: S::Gain,
+    c1: S::Gain,
+}
+
+impl<S: Scalar> Prefilter<S> {
+    fn new(time_constant: f64, dt: f64) -> Result<Self, ConfigError> {
+        let rf = 1.0 / time_constant;
+        let (phi, _) = zoh(&Matrix2::new(0.0, 1.0, -rf * rf, -2.0 * rf), dt);
+        let c = |x: f64| gain::<S>(x, "compensator_time_constant");
+        Ok(Self {
+            c0: c(1.0 - phi[(0, 0)])?,
+            p01: c(phi[(0, 1)])?,
+            p10: c(phi[(1, 0)])?,
+            c1: c(1.0 - phi[(1, 1)])?,
+        })
+    }
+
+    #[inline]
+    fn advance(&self, x: &mut [S; 2], w: S) {
+        let (d0, d1) = (x[0] - w, x[1]);
+        *x = [
+            x[0] - d0.decay_step(self.c0) + d1.scale(self.p01),
+            x[1] + d0.scale(self.p10) - d1.decay_step(self.c1),
+        ];
+    }
+}
+
+/// The lag compensator: the filter and the inverse's output coefficients.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Compensator<S: Scalar> {
+    filter: Prefilter<S>,
+    /// (T/T_f)², on ω_d − y.
+    q: S::Gain,
+    /// 2T − 2T²/T_f, s, on ẏ.
+    c_rate: S::Gain,
+}
+
 /// Motor model and optional lag compensator, coefficients precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Actuator<S> {
-    motor: Lti2<S>,
-    compensator: Option<(Lti2<S>, [S; 3])>,
+pub struct Actuator<S: Scalar> {
+    motor: MotorLag<S>,
+    compensator: Option<Compensator<S>>,
 }
 
 /// Actuator state.
@@ -102,27 +131,15 @@ impl<S: Scalar> Actuator<S> {
     /// Builds model and compensator for sample time `dt`, s.
     pub fn new(cfg: &ActuatorConfig, dt: f64) -> Result<Self, ConfigError> {
         cfg.validate(dt)?;
-        let r = 1.0 / cfg.time_constant;
-        let motor = Lti2::new(
-            Matrix2::new(-r, 0.0, r, -r),
-            [r, 0.0],
-            dt,
-            "motor_time_constant",
-        )?;
+        let motor = MotorLag::new(cfg.time_constant, dt)?;
         let compensator = if cfg.compensator_time_constant > 0.0 {
             let (t, tf) = (cfg.time_constant, cfg.compensator_time_constant);
-            let rf = 1.0 / tf;
             let field = "compensator_time_constant";
-            let filter = Lti2::new(
-                Matrix2::new(0.0, 1.0, -rf * rf, -2.0 * rf),
-                [0.0, rf * rf],
-                dt,
-                field,
-            )?;
-            // u = y + 2Tẏ + T²ÿ with ÿ = (ω_d − y − 2T_f ẏ)/T_f².
-            let q = t * t * rf * rf;
-            let c = |x: f64| coefficient::<S>(x, field);
-            Some((filter, [c(q)?, c(1.0 - q)?, c(2.0 * t - 2.0 * t * t * rf)?]))
+            Some(Compensator {
+                filter: Prefilter::new(tf, dt)?,
+                q: gain::<S>((t / tf) * (t / tf), field)?,
+                c_rate: gain::<S>(2.0 * t - 2.0 * t * t / tf, field)?,
+            })
         } else {
             None
         };
@@ -143,10 +160,13 @@ impl<S: Scalar> Actuator<S> {
     pub fn command(&self, s: &mut ActuatorState<S>, w_des: S) -> S {
         match &self.compensator {
             None => w_des,
-            Some((filter, c)) => {
+            Some(c) => {
+                // u = y + 2Tẏ + T²ÿ with ÿ = (ω_d − y − 2T_f ẏ)/T_f², written as
+                // y + q(ω_d − y) + c_rate·ẏ: q ≈ 37 multiplies a small difference, not each of
+                // two nearly cancelling terms q·ω_d and (1 − q)·y.
                 let y = s.compensator;
-                let u = c[0] * w_des + c[1] * y[0] + c[2] * y[1];
-                filter.advance(&mut s.compensator, w_des);
+                let u = y[0] + (w_des - y[0]).scale(c.q) + y[1].scale(c.c_rate);
+                c.filter.advance(&mut s.compensator, w_des);
                 u
             }
         }

@@ -50,7 +50,7 @@ pub struct DobSmcConfig {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Law<S> {
+enum Law<S: Scalar> {
     DobSmc {
         smc: SlidingSurface<S>,
         dob: DisturbanceObserver<S>,
@@ -62,7 +62,7 @@ enum Law<S> {
 
 /// One axis's controller, coefficients precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Axis<S> {
+pub struct Axis<S: Scalar> {
     reference: ReferenceFilter<S>,
     prop: PropellerMap<S>,
     diff: FilteredDifference<S>,

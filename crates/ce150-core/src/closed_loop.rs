@@ -11,7 +11,7 @@ use crate::scalar::Scalar;
 
 /// A closed loop of plant (real type `T`) and controller (scalar `S`).
 #[derive(Clone, Copy, Debug)]
-pub struct ClosedLoop<T, S> {
+pub struct ClosedLoop<T, S: Scalar> {
     /// The plant the controller acts on (its parameters may differ from the nominal ones).
     pub plant: Plant<T>,
     /// The controller.

@@ -1,7 +1,7 @@
 //! The two-axis controller: elevation and azimuth cascades, and the measurement-fault policy.
 
 use crate::axis::{Axis, AxisConfig, AxisOutput, AxisState};
-use crate::error::{ConfigError, in_range, positive};
+use crate::error::{ConfigError, gain, in_range, positive};
 use crate::scalar::Scalar;
 
 /// What the controller does when a measurement is non-finite or outside the operating range by
@@ -53,13 +53,13 @@ pub struct ControllerConfig {
 /// assert!(Controller::<f32>::new(&cfg, 0.5).is_err()); // far too slow a sample time
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Controller<S> {
+pub struct Controller<S: Scalar> {
     axes: [Axis<S>; 2],
     /// Middle and half-width of each axis's accepted measurement range, rad.
     centre: [S; 2],
     half_width: [S; 2],
     hold_samples: u32,
-    decay: S,
+    decay: S::Gain,
 }
 
 /// The controller's state: both axes and the fault counter. `Copy`, no heap.
@@ -108,7 +108,10 @@ impl<S: Scalar> Controller<S> {
             centre: [e, a].map(|c| S::from_f64(0.5 * (c.min + c.max))),
             half_width: [e, a].map(|c| S::from_f64(0.5 * (c.max - c.min) + tol)),
             hold_samples: cfg.fault.hold_samples,
-            decay: S::from_f64(libm::exp(-dt / cfg.fault.cut_time_constant)),
+            decay: gain::<S>(
+                libm::exp(-dt / cfg.fault.cut_time_constant),
+                "cut_time_constant",
+            )?,
         })
     }
 
@@ -140,7 +143,7 @@ impl<S: Scalar> Controller<S> {
             let mut u = [s.axes[0].u, s.axes[1].u];
             if s.fault_count > self.hold_samples {
                 for (i, ui) in u.iter_mut().enumerate() {
-                    *ui = *ui * self.decay;
+                    *ui = ui.scale(self.decay);
                     s.axes[i].u = *ui;
                 }
             }

@@ -60,8 +60,9 @@ impl fmt::Display for ConfigError {
 #[cfg(feature = "std")]
 impl std::error::Error for ConfigError {}
 
-/// Coefficient `x` in scalar `S`, or [`ConfigError::Unrepresentable`] naming `field` when `S`
-/// cannot hold it (a fixed-point type would saturate it silently otherwise).
+/// A constant of the step (a limit, an offset, an added term) in scalar `S`, or
+/// [`ConfigError::Unrepresentable`] naming `field` when `S` cannot hold it (a fixed-point type
+/// would saturate it silently otherwise). Multiplying coefficients are [`gain`]s.
 pub(crate) fn coefficient<S: crate::scalar::Scalar>(
     x: f64,
     field: &'static str,
@@ -74,6 +75,14 @@ pub(crate) fn coefficient<S: crate::scalar::Scalar>(
 }
 
 /// Checks that `v` is finite and `> 0`.
+/// A multiplying coefficient as `S`'s gain, or `Unrepresentable(field)`.
+pub(crate) fn gain<S: crate::scalar::Scalar>(
+    x: f64,
+    field: &'static str,
+) -> Result<S::Gain, ConfigError> {
+    S::gain(x).ok_or(ConfigError::Unrepresentable(field))
+}
+
 pub(crate) fn positive(v: f64, name: &'static str) -> Result<f64, ConfigError> {
     if !v.is_finite() {
         Err(ConfigError::NonFinite(name))

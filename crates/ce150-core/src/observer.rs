@@ -9,7 +9,7 @@
 use nalgebra::Matrix2;
 
 use crate::discretize::zoh;
-use crate::error::{ConfigError, coefficient, positive};
+use crate::error::{ConfigError, gain, positive};
 use crate::scalar::Scalar;
 
 /// Observer gains and sample time, in physical units.
@@ -49,19 +49,17 @@ pub struct ObserverConfig {
 /// assert!(DisturbanceObserver::<f64>::new(&ObserverConfig { l1: 0.0, l2: 1.7 }, 1e-3).is_err());
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DisturbanceObserver<S> {
+pub struct DisturbanceObserver<S: Scalar> {
+    /// 1/dt, 1/s: the mean velocity w = Δq/dt over the sample.
+    inv_dt: S::Gain,
     /// 1 − Φ₀₀.
-    c_v: S,
-    /// (1 − Φ₀₀)/dt, per rad of Δq.
-    cq_v: S,
+    c_v: S::Gain,
     /// Φ₀₁.
-    p_vd: S,
+    p_vd: S::Gain,
     /// Φ₁₀.
-    p_dv: S,
-    /// Φ₁₀/dt, per rad of Δq.
-    cq_d: S,
+    p_dv: S::Gain,
     /// 1 − Φ₁₁.
-    c_d: S,
+    c_d: S::Gain,
 }
 
 /// Observer state at the last sample seen.
@@ -112,12 +110,11 @@ impl<S: Scalar> DisturbanceObserver<S> {
         let (l1, l2) = (cfg.l1, cfg.l2);
         let (phi, _) = zoh(&Matrix2::new(-l2, -1.0, l1, 0.0), dt);
         Ok(Self {
-            c_v: coefficient(1.0 - phi[(0, 0)], "l2")?,
-            cq_v: coefficient((1.0 - phi[(0, 0)]) / dt, "l2")?,
-            p_vd: coefficient(phi[(0, 1)], "l2")?,
-            p_dv: coefficient(phi[(1, 0)], "l1")?,
-            cq_d: coefficient(phi[(1, 0)] / dt, "l1")?,
-            c_d: coefficient(1.0 - phi[(1, 1)], "l1")?,
+            inv_dt: gain::<S>(1.0 / dt, "dt")?,
+            c_v: gain::<S>(1.0 - phi[(0, 0)], "l2")?,
+            p_vd: gain::<S>(phi[(0, 1)], "l2")?,
+            p_dv: gain::<S>(phi[(1, 0)], "l1")?,
+            c_d: gain::<S>(1.0 - phi[(1, 1)], "l1")?,
         })
     }
 
@@ -140,13 +137,14 @@ impl<S: Scalar> DisturbanceObserver<S> {
     /// (v̂, d̂) at the sample whose position is `q`.
     #[inline]
     fn propagate(&self, s: &ObserverState<S>, q: S) -> (S, S) {
-        let dq = q - s.q;
+        // v̂⁺ = w + Φ₀₀(v̂ − w) + Φ₀₁(d̂ − a), d̂⁺ = a + Φ₁₀(v̂ − w) + Φ₁₁(d̂ − a), w = Δq/dt,
+        // in the deviations dv = v̂ − w and dd = d̂ − a: every coefficient multiplies a small
+        // difference, none of two nearly cancelling products, and Φᵢᵢ·x is written as
+        // x − x.decay_step(1 − Φᵢᵢ) so that deviations die out exactly in fixed point.
+        let dv = s.velocity - (q - s.q).scale(self.inv_dt);
         let dd = s.disturbance - s.a;
-        // v̂⁺ = w + Φ₀₀(v̂ − w) + Φ₀₁(d̂ − a), d̂⁺ = a + Φ₁₀(v̂ − w) + Φ₁₁(d̂ − a), w = Δq/dt;
-        // Φᵢᵢ·x as x.decay(1 − Φᵢᵢ) so that deviations die out exactly.
-        let v = s.velocity.decay(self.c_v) + self.cq_v * dq + self.p_vd * dd;
-        // a + Φ₁₁·dd = d̂ − dd.decay_step(1 − Φ₁₁).
-        let d = s.disturbance - dd.decay_step(self.c_d) + self.p_dv * s.velocity - self.cq_d * dq;
+        let v = s.velocity - dv.decay_step(self.c_v) + dd.scale(self.p_vd);
+        let d = s.disturbance - dd.decay_step(self.c_d) + dv.scale(self.p_dv);
         (v, d)
     }
 

@@ -1,7 +1,7 @@
 //! The classical baseline: PID per axis with a filtered derivative and back-calculation
 //! anti-windup, acting directly in machine units.
 
-use crate::error::{ConfigError, coefficient, non_negative, positive};
+use crate::error::{ConfigError, gain, non_negative, positive};
 use crate::scalar::Scalar;
 
 /// PID gains in physical units. The error is e = q_ref − q (rad).
@@ -22,11 +22,11 @@ pub struct PidConfig {
 
 /// PID coefficients, precomputed for a sample time.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pid<S> {
-    pub(crate) kp: S,
-    pub(crate) ki_dt: S,
-    pub(crate) kd: S,
-    pub(crate) track_dt: S,
+pub struct Pid<S: Scalar> {
+    pub(crate) kp: S::Gain,
+    pub(crate) ki_dt: S::Gain,
+    pub(crate) kd: S::Gain,
+    pub(crate) track_dt: S::Gain,
 }
 
 impl PidConfig {
@@ -49,10 +49,10 @@ impl<S: Scalar> Pid<S> {
     pub fn new(cfg: &PidConfig, dt: f64) -> Result<Self, ConfigError> {
         cfg.validate(dt)?;
         Ok(Self {
-            kp: coefficient(cfg.kp, "kp")?,
-            ki_dt: coefficient(cfg.ki * dt, "ki")?,
-            kd: coefficient(cfg.kd, "kd")?,
-            track_dt: coefficient(dt / cfg.tracking_time_constant, "tracking_time_constant")?,
+            kp: gain::<S>(cfg.kp, "kp")?,
+            ki_dt: gain::<S>(cfg.ki * dt, "ki")?,
+            kd: gain::<S>(cfg.kd, "kd")?,
+            track_dt: gain::<S>(dt / cfg.tracking_time_constant, "tracking_time_constant")?,
         })
     }
 
@@ -60,12 +60,12 @@ impl<S: Scalar> Pid<S> {
     /// integrator `i`.
     #[inline]
     pub fn command(&self, e: S, e_dot: S, i: S) -> S {
-        self.kp * e + i + self.kd * e_dot
+        e.scale(self.kp) + i + e_dot.scale(self.kd)
     }
 
     /// Advances the integrator with back-calculation from the unsaturated `u` to `u_sat`.
     #[inline]
     pub fn integrate(&self, i: &mut S, e: S, u: S, u_sat: S) {
-        *i = *i + self.ki_dt * e + self.track_dt * (u_sat - u);
+        *i = *i + e.scale(self.ki_dt) + (u_sat - u).scale(self.track_dt);
     }
 }

@@ -1,7 +1,7 @@
 //! The propeller law τ = a ω|ω| + b ω (model.md §2: the paper's quadratic made odd) and its
 //! static inverse, the map from a torque demand to a motor command.
 
-use crate::error::{ConfigError, coefficient};
+use crate::error::{ConfigError, coefficient, gain};
 use crate::scalar::Scalar;
 
 /// Propeller torque law τ(ω) = a ω|ω| + b ω; `a` in N·m/MU², `b` in N·m/MU.
@@ -48,15 +48,18 @@ impl Propeller {
             let s = (gain * limit / 64.0).max(1.0);
             (libm::sqrt(s), 0.0, gain / s, 0.0)
         };
-        let k = |x: f64| coefficient::<S>(x, "propeller_a");
+        let (k, q) = (
+            |x: f64| coefficient::<S>(x, "propeller_a"),
+            |x: f64| gain::<S>(x, "propeller_a"),
+        );
         Ok(PropellerMap {
-            qa: k(self.a / a_n)?,
+            qa: q(self.a / a_n)?,
             qb: k(self.b / a_n)?,
-            qa_sum: k(0.25 * self.a / a_n)?,
+            qa_sum: q(0.25 * self.a / a_n)?,
             qb_sum: k(0.5 * self.b / a_n)?,
-            c: k(c)?,
+            c: q(c)?,
             h: k(h)?,
-            g: k(g)?,
+            g: q(g)?,
             off: k(off)?,
             limit: k(limit)?,
         })
@@ -66,15 +69,15 @@ impl Propeller {
 /// The propeller law and its inverse between speed (MU) and acceleration (rad/s²) for one axis,
 /// with no run-time division.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PropellerMap<S> {
-    qa: S,
+pub struct PropellerMap<S: Scalar> {
+    qa: S::Gain,
     qb: S,
     /// qa/4 and qb/2: the acceleration at the mean of two speeds from their sum.
-    qa_sum: S,
+    qa_sum: S::Gain,
     qb_sum: S,
-    c: S,
+    c: S::Gain,
     h: S,
-    g: S,
+    g: S::Gain,
     off: S,
     limit: S,
 }
@@ -83,7 +86,7 @@ impl<S: Scalar> PropellerMap<S> {
     /// Acceleration produced at speed `w`: (a ω|ω| + b ω)/a_N, rad/s².
     #[inline]
     pub fn acceleration(&self, w: S) -> S {
-        (self.qa * w.abs() + self.qb) * w
+        (w.abs().scale(self.qa) + self.qb) * w
     }
 
     /// Acceleration at the mean speed (w₀ + w₁)/2, from the sum with the halving folded into
@@ -91,7 +94,7 @@ impl<S: Scalar> PropellerMap<S> {
     #[inline]
     pub fn mean_acceleration(&self, w0: S, w1: S) -> S {
         let s = w0 + w1;
-        (self.qa_sum * s.abs() + self.qb_sum) * s
+        (s.abs().scale(self.qa_sum) + self.qb_sum) * s
     }
 
     /// Speed (MU) that produces acceleration `acc` (rad/s²): the exact inverse for demands up
@@ -101,7 +104,7 @@ impl<S: Scalar> PropellerMap<S> {
         // |acc| ≥ 0; the comparison also sends NaN to the limit.
         let x = acc.abs();
         let x = if x < self.limit { x } else { self.limit };
-        let m = self.c * (self.h + self.g * x).sqrt() - self.off;
+        let m = (self.h + x.scale(self.g)).sqrt().scale(self.c) - self.off;
         m.with_sign_of(acc)
     }
 }

@@ -7,7 +7,7 @@
 //! coefficient is at least (ωdt)²/2, so a Q7.24 scalar resolves it; the companion form
 //! (q, q̇, q̈) has input coefficients of (ωdt)³/6 ≈ 10⁻⁹ that fixed point rounds to zero.
 
-use crate::error::{ConfigError, coefficient, positive};
+use crate::error::{ConfigError, coefficient, gain, positive};
 use crate::scalar::Scalar;
 
 /// Reference filter settings.
@@ -24,14 +24,14 @@ pub struct ReferenceConfig {
 
 /// Discrete reference filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ReferenceFilter<S> {
+pub struct ReferenceFilter<S: Scalar> {
     /// Φ = e^{A·dt} of the cascade: p = e^{−ωdt} on the diagonal (stored as c = 1 − p), ωdt·p
     /// below it, (ωdt)²/2·p in the corner.
-    c: S,
-    ap: S,
-    a2p: S,
-    w: S,
-    w2: S,
+    c: S::Gain,
+    ap: S::Gain,
+    a2p: S::Gain,
+    w: S::Gain,
+    w2: S::Gain,
     min: S,
     max: S,
     centre: S,
@@ -86,11 +86,11 @@ impl<S: Scalar> ReferenceFilter<S> {
         let p = libm::exp(-a);
         let (b, lo, hi) = ("reference_bandwidth", "reference_min", "reference_max");
         Ok(Self {
-            c: coefficient(1.0 - p, b)?,
-            ap: coefficient(a * p, b)?,
-            a2p: coefficient(0.5 * a * a * p, b)?,
-            w: coefficient(w, b)?,
-            w2: coefficient(w * w, b)?,
+            c: gain::<S>(1.0 - p, b)?,
+            ap: gain::<S>(a * p, b)?,
+            a2p: gain::<S>(0.5 * a * a * p, b)?,
+            w: gain::<S>(w, b)?,
+            w2: gain::<S>(w * w, b)?,
             min: coefficient(cfg.min, lo)?,
             max: coefficient(cfg.max, hi)?,
             centre: coefficient(0.5 * (cfg.min + cfg.max), hi)?,
@@ -111,8 +111,8 @@ impl<S: Scalar> ReferenceFilter<S> {
         let [x1, x2, x3] = s.lags;
         Smoothed {
             q: x3,
-            qd: self.w * (x2 - x3),
-            qdd: self.w2 * ((x1 - x2) - (x2 - x3)),
+            qd: (x2 - x3).scale(self.w),
+            qdd: ((x1 - x2) - (x2 - x3)).scale(self.w2),
         }
     }
 
@@ -141,8 +141,8 @@ impl<S: Scalar> ReferenceFilter<S> {
         // exactly.
         s.lags = [
             s.lags[0] - d1.decay_step(self.c),
-            s.lags[1] - d2.decay_step(self.c) + self.ap * d1,
-            s.lags[2] - d3.decay_step(self.c) + self.a2p * d1 + self.ap * d2,
+            s.lags[1] - d2.decay_step(self.c) + d1.scale(self.ap),
+            s.lags[2] - d3.decay_step(self.c) + d1.scale(self.a2p) + d2.scale(self.ap),
         ];
         self.output(s)
     }

@@ -43,19 +43,31 @@ pub trait Scalar:
     /// `false` for NaN and infinities; always `true` for fixed point.
     fn is_finite(self) -> bool;
 
+    /// A constant coefficient in the form this type multiplies by fastest: the type itself
+    /// for floats; for fixed point a short mantissa with an exponent (see
+    /// [`crate::fixed::Gain`]), so that the step's products by coefficients, nearly all of
+    /// them, cost two short multiplies instead of a full-width product.
+    type Gain: Copy + PartialEq + core::fmt::Debug;
+    /// `x` as a gain, or `None` when this type cannot hold it (floats: not finite).
+    fn gain(x: f64) -> Option<Self::Gain>;
+    /// A gain's value, for analysis.
+    fn gain_to_f64(g: Self::Gain) -> f64;
+    /// `g·self`.
+    fn scale(self, g: Self::Gain) -> Self;
+
     /// `c·self` for a decay factor 0 < c ≪ 1, but never zero for a non-zero `self`: a
     /// fixed-point type rounds it to at least one resolution step, so a first-order lag
     /// `x − x.decay_step(c)` reaches its target exactly instead of stalling in a dead band of
     /// ±½·resolution/c. Floats: plain `c·self`.
     #[inline]
-    fn decay_step(self, c: Self) -> Self {
-        c * self
+    fn decay_step(self, c: Self::Gain) -> Self {
+        self.scale(c)
     }
 
     /// `self·(1 − c)`, as `self − self.decay_step(c)`: always moves a non-zero value toward
     /// zero.
     #[inline]
-    fn decay(self, c: Self) -> Self {
+    fn decay(self, c: Self::Gain) -> Self {
         self - self.decay_step(c)
     }
 
@@ -119,6 +131,18 @@ macro_rules! impl_float_scalar {
             #[inline]
             fn is_finite(self) -> bool {
                 <$t>::is_finite(self)
+            }
+            type Gain = $t;
+            fn gain(x: f64) -> Option<$t> {
+                let g = x as $t;
+                g.is_finite().then_some(g)
+            }
+            fn gain_to_f64(g: $t) -> f64 {
+                g as f64
+            }
+            #[inline]
+            fn scale(self, g: $t) -> Self {
+                g * self
             }
             // Branch-free: a sliding variable's sign is as good as random, and a mispredicted
             // branch costs more than the whole law.

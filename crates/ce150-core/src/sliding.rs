@@ -1,6 +1,6 @@
 //! The sliding surface σ = ė + k₁e (16) and the reaching law of eqs (22)–(27).
 
-use crate::error::{ConfigError, coefficient, in_range, non_negative, positive};
+use crate::error::{ConfigError, coefficient, gain, in_range, non_negative, positive};
 use crate::scalar::Scalar;
 
 /// Sliding-mode gains in physical units.
@@ -20,17 +20,17 @@ pub struct SlidingConfig {
 
 /// The reaching term's shape, resolved once from α and the boundary layer.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Law<S> {
+enum Law<S: Scalar> {
     /// k sign σ (α = ½, no layer).
     Sign,
     /// k σ (α = 1).
     Linear,
     /// k sat(σ/w): `inv_w` = 1/w (α = ½ with a layer).
-    SaturatedSign { inv_w: S },
+    SaturatedSign { inv_w: S::Gain },
     /// k |σ|^½ sign σ (α = ¾), linear with slope w^(−½) inside |σ| < w.
-    Root { w: S, slope: S },
+    Root { w: S, slope: S::Gain },
     /// k |σ|^β sign σ, β = 2α − 1, linear with slope w^(β−1) inside |σ| < w.
-    Power { beta: S, w: S, slope: S },
+    Power { beta: S, w: S, slope: S::Gain },
 }
 
 /// Sliding surface and reaching law for one axis.
@@ -44,9 +44,9 @@ enum Law<S> {
 /// assert!(SlidingSurface::<f64>::new(&SlidingConfig { alpha: 1.5, ..SlidingConfig::PAPER_ELEVATION }).is_err());
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SlidingSurface<S> {
-    k: S,
-    k1: S,
+pub struct SlidingSurface<S: Scalar> {
+    k: S::Gain,
+    k1: S::Gain,
     law: Law<S>,
 }
 
@@ -88,7 +88,7 @@ impl<S: Scalar> SlidingSurface<S> {
         } else if beta <= 1e-12 {
             if w > 0.0 {
                 Law::SaturatedSign {
-                    inv_w: coefficient(1.0 / w, "boundary_layer")?,
+                    inv_w: gain::<S>(1.0 / w, "boundary_layer")?,
                 }
             } else {
                 Law::Sign
@@ -98,7 +98,7 @@ impl<S: Scalar> SlidingSurface<S> {
             // fixed point).
             Law::Root {
                 w: coefficient(w, "boundary_layer")?,
-                slope: coefficient(
+                slope: gain::<S>(
                     if w > 0.0 { 1.0 / libm::sqrt(w) } else { 0.0 },
                     "boundary_layer",
                 )?,
@@ -112,12 +112,12 @@ impl<S: Scalar> SlidingSurface<S> {
             Law::Power {
                 beta: coefficient(beta, "alpha")?,
                 w: coefficient(w, "boundary_layer")?,
-                slope: coefficient(slope, "boundary_layer")?,
+                slope: gain::<S>(slope, "boundary_layer")?,
             }
         };
         Ok(Self {
-            k: coefficient(cfg.k, "k")?,
-            k1: coefficient(cfg.k1, "k1")?,
+            k: gain::<S>(cfg.k, "k")?,
+            k1: gain::<S>(cfg.k1, "k1")?,
             law,
         })
     }
@@ -125,7 +125,7 @@ impl<S: Scalar> SlidingSurface<S> {
     /// σ = ė + k₁e.
     #[inline]
     pub fn sigma(&self, e: S, e_dot: S) -> S {
-        e_dot + self.k1 * e
+        e_dot + e.scale(self.k1)
     }
 
     /// (σ, q̈_des) with q̈_des = q̈_ref − k₁ė − k|σ|^(2α−1) sign σ (eqs 25, 27); `e` = q − q_ref.
@@ -135,11 +135,11 @@ impl<S: Scalar> SlidingSurface<S> {
         let switching = match self.law {
             Law::Sign => sigma.signum0(),
             Law::Linear => sigma,
-            Law::SaturatedSign { inv_w } => (sigma * inv_w).clamp_to(-S::ONE, S::ONE),
+            Law::SaturatedSign { inv_w } => sigma.scale(inv_w).clamp_to(-S::ONE, S::ONE),
             Law::Root { w, slope } => {
                 let m = sigma.abs();
                 if m < w {
-                    sigma * slope
+                    sigma.scale(slope)
                 } else {
                     m.sqrt().with_sign_of(sigma)
                 }
@@ -147,13 +147,16 @@ impl<S: Scalar> SlidingSurface<S> {
             Law::Power { beta, w, slope } => {
                 let m = sigma.abs();
                 if m < w {
-                    sigma * slope
+                    sigma.scale(slope)
                 } else {
                     m.powf(beta).with_sign_of(sigma)
                 }
             }
         };
-        (sigma, qdd_ref - self.k1 * e_dot - self.k * switching)
+        (
+            sigma,
+            qdd_ref - e_dot.scale(self.k1) - switching.scale(self.k),
+        )
     }
 }
 
@@ -164,7 +167,7 @@ mod tests {
     #[test]
     fn a_gain_fixed_point_cannot_hold_is_rejected_by_name() {
         let big = SlidingConfig {
-            k: 200.0,
+            k: 20_000.0, // beyond a fixed-point gain's 2¹⁴
             ..SlidingConfig::PAPER_ELEVATION
         };
         assert!(SlidingSurface::<f64>::new(&big).is_ok());

@@ -1,6 +1,6 @@
 //! Velocity from position samples: a first-order filtered difference.
 
-use crate::error::{ConfigError, coefficient, positive};
+use crate::error::{ConfigError, gain, positive};
 use crate::scalar::Scalar;
 
 /// Where the cascade takes its velocity from.
@@ -18,14 +18,11 @@ pub enum VelocitySource {
 
 /// Filtered-difference differentiator, coefficients precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FilteredDifference<S> {
-    a: S,
-    /// 2ᵖ, with p > 0 when (1 − a)/dt is too large for `S` (fixed point): Δq is scaled up
-    /// first and the gain stored as (1 − a)/(dt·2ᵖ). A power of two scales exactly, so the
-    /// result is the same bits as one product would give; floats always have p = 0 (one
-    /// multiply by 1 off the critical path is cheaper than a branch).
-    pre: S,
-    gain: S,
+pub struct FilteredDifference<S: Scalar> {
+    /// 1/dt, 1/s.
+    inv_dt: S::Gain,
+    /// 1 − a, a = e^(−dt/τ) the filter's pole (1 for τ = 0: the raw difference).
+    c: S::Gain,
 }
 
 /// Differentiator state.
@@ -52,15 +49,9 @@ impl<S: Scalar> FilteredDifference<S> {
         } else {
             0.0
         };
-        let mut gain = (1.0 - a) / dt;
-        let mut pre = 1.0;
-        while !S::holds(gain) && pre < 1024.0 {
-            (gain, pre) = (0.5 * gain, 2.0 * pre);
-        }
         Ok(Self {
-            a: S::from_f64(a),
-            pre: S::from_f64(pre),
-            gain: coefficient(gain, "velocity_time_constant")?,
+            inv_dt: gain::<S>(1.0 / dt, "dt")?,
+            c: gain::<S>(1.0 - a, "velocity_time_constant")?,
         })
     }
 
@@ -75,7 +66,10 @@ impl<S: Scalar> FilteredDifference<S> {
     /// New velocity estimate from the position sample `q`, rad/s.
     #[inline]
     pub fn step(&self, s: &mut DifferenceState<S>, q: S) -> S {
-        s.v = self.a * s.v + self.gain * ((q - s.q_prev) * self.pre);
+        // v⁺ = a v + (1 − a) w = v − (1 − a)(v − w), w = Δq/dt: one product on a small
+        // difference, and a constant w is reached exactly.
+        let dv = s.v - (q - s.q_prev).scale(self.inv_dt);
+        s.v = s.v - dv.scale(self.c);
         s.q_prev = q;
         s.v
     }
@@ -86,21 +80,28 @@ mod tests {
     use super::*;
     use crate::I8F24;
 
-    /// A 5 ms filter at 1 kHz has a gain (1 − a)/dt ≈ 181 per rad, beyond I8F24's range: the
-    /// power-of-two prescale keeps the fixed-point estimate on the f64 one.
+    /// A ramp through the filter against its analytic response v_k = w(1 − a^k): f64 to
+    /// rounding, I8F24 within what the position's rounding (±3·10⁻⁸ rad, 1000 times that per
+    /// second in a difference) allows. The 5 ms filter's (1 − a)/dt ≈ 181 per rad is beyond
+    /// I8F24's range as a word but not as a gain.
     #[test]
-    fn a_large_gain_is_prescaled_in_fixed_point() {
+    fn a_ramp_gives_the_analytic_response() {
         let (a, b) = (
             FilteredDifference::<f64>::new(0.005, 1e-3).unwrap(),
             FilteredDifference::<I8F24>::new(0.005, 1e-3).unwrap(),
         );
-        assert!(a.pre == 1.0 && b.pre > I8F24::ONE);
+        let pole = libm::exp(-0.2);
         let (mut sa, mut sb) = (a.rest_state(0.0), b.rest_state(I8F24::ZERO));
         for k in 1..=200 {
             let q = 0.5 * k as f64 * 1e-3; // 0.5 rad/s ramp
+            let want = 0.5 * (1.0 - libm::pow(pole, k as f64));
             let (va, vb) = (a.step(&mut sa, q), b.step(&mut sb, I8F24::from_f64(q)));
-            assert!((va - vb.to_f64()).abs() < 1e-3, "{k}: {va} vs {vb:?}");
+            assert!((va - want).abs() < 1e-12, "{k}: {va} vs {want}");
+            assert!((vb.to_f64() - want).abs() < 1e-4, "{k}: {vb:?} vs {want}");
         }
-        assert!((sa.v - 0.5).abs() < 1e-6);
+        // Without filtering, the raw difference.
+        let raw = FilteredDifference::<f64>::new(0.0, 1e-3).unwrap();
+        let mut s = raw.rest_state(0.25);
+        assert!((raw.step(&mut s, 0.2505) - 0.5).abs() < 1e-9);
     }
 }

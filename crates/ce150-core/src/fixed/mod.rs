@@ -4,14 +4,22 @@
 //!
 //! Range ±128, resolution 2⁻²⁴ ≈ 6·10⁻⁸. The controller works in acceleration units (rad/s²),
 //! where every quantity of the presets fits: the observer's states reach ~70 (l₁ = 25 at
-//! φ = 130°), demands are clamped before the propeller inverse, and discretised coefficients
-//! such as 1 − Φ ≈ 2.5·10⁻⁴ keep 12 significant bits. Own type rather than the `fixed` crate:
-//! the core's `Scalar` needs `sqrt` and `powf` with a stated error, the M0's code size and cycle
-//! count are ours to control, and the type is 200 lines.
+//! φ = 130°), and demands are clamped before the propeller inverse. Coefficients are not
+//! Q7.24 words but [`Gain`]s, a 15-bit mantissa with its own exponent: a discretised 1 − Φ of
+//! 2.5·10⁻⁴ keeps 15 significant bits (it would keep 12 as a word), a gain of 1000 fits, and a
+//! product costs two short multiplies. Own type rather than the `fixed` crate: the core's
+//! `Scalar` needs `sqrt` and `powf` with a stated error and a coefficient form of its own, and
+//! the M0's code size and instruction count are ours to control.
 
 use core::ops::{Add, Mul, Neg, Sub};
 
 use crate::scalar::Scalar;
+
+mod gain;
+mod sqrt;
+
+pub use gain::Gain;
+use sqrt::sqrt_scaled;
 
 /// Fractional bits.
 pub const FRAC: u32 = 24;
@@ -183,44 +191,6 @@ fn mul_halves(x: i32, y: i32) -> i32 {
     if neg { -r } else { r }
 }
 
-/// ⌊√(r·2²⁴)⌋ for 0 ≤ r < 2³¹ with 32-bit words only (exact): first the 16-bit root of r
-/// and its remainder, bit by bit, then 12 more digits for the radicand's 12 zero pairs.
-/// Remainders stay below 2³¹.
-#[cfg_attr(target_pointer_width = "64", allow(dead_code))]
-fn sqrt_digits(r: u32) -> u32 {
-    let (mut rem, mut root, mut bit) = (r, 0u32, 1u32 << 30);
-    while bit != 0 {
-        let trial = root + bit;
-        if rem >= trial {
-            rem -= trial;
-            root = (root >> 1) + bit;
-        } else {
-            root >>= 1;
-        }
-        bit >>= 2;
-    }
-    for _ in 0..FRAC / 2 {
-        rem <<= 2;
-        let trial = (root << 2) | 1;
-        root <<= 1;
-        if rem >= trial {
-            rem -= trial;
-            root |= 1;
-        }
-    }
-    root
-}
-
-/// ⌊√(r·2²⁴)⌋: on a 64-bit machine `core`'s exact integer square root of the 56-bit radicand,
-/// elsewhere [`sqrt_digits`]. Both are exact, so the results are the same bits.
-#[inline]
-fn sqrt_scaled(r: u32) -> u32 {
-    #[cfg(target_pointer_width = "64")]
-    return ((r as u64) << FRAC).isqrt() as u32;
-    #[cfg(not(target_pointer_width = "64"))]
-    return sqrt_digits(r);
-}
-
 impl Scalar for I8F24 {
     const ZERO: Self = Self(0);
     const ONE: Self = Self(ONE_RAW);
@@ -284,12 +254,28 @@ impl Scalar for I8F24 {
         }
     }
 
+    type Gain = Gain;
+
+    fn gain(x: f64) -> Option<Gain> {
+        Gain::from_f64(x)
+    }
+
+    fn gain_to_f64(g: Gain) -> f64 {
+        g.to_f64()
+    }
+
+    /// Exactly rounded (half up) and saturated; see [`Gain`].
+    #[inline(always)]
+    fn scale(self, g: Gain) -> Self {
+        g.apply(self)
+    }
+
     /// `c·self` rounded to nearest, but at least one step (away from zero) for c > 0, so a
     /// lag always reaches its target.
-    #[inline]
-    fn decay_step(self, c: Self) -> Self {
-        let step = c * self;
-        if step.0 == 0 && c.0 > 0 {
+    #[inline(always)]
+    fn decay_step(self, c: Gain) -> Self {
+        let step = c.apply(self);
+        if step.0 == 0 && c.is_positive() {
             Self(self.0.signum())
         } else {
             step
@@ -329,7 +315,7 @@ mod tests {
 
     #[test]
     fn decay_reaches_zero_exactly() {
-        let c = f(2e-3);
+        let c = Gain::from_f64(2e-3).unwrap();
         for x0 in [1e-5, -1e-5, 0.7, -3.0] {
             let mut x = f(x0);
             for _ in 0..20_000 {
@@ -339,29 +325,8 @@ mod tests {
         }
         // Far from zero it is the product: (1 − c)·x to within one step.
         let x = f(1.0).decay(c);
-        assert!((x.to_f64() - 0.998).abs() <= 1.0 / ONE_RAW as f64);
+        assert!((x.to_f64() - (1.0 - c.to_f64())).abs() <= 1.0 / ONE_RAW as f64);
         assert_eq!(I8F24::ZERO.decay(c), I8F24::ZERO);
-    }
-
-    #[test]
-    fn the_square_root_is_exact() {
-        let mut rng = 0x1234_5678_9abc_def0u64;
-        for i in 0..2000u32 {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            let r = match i {
-                0 => 0,
-                1 => 1,
-                2 => i32::MAX as u32,
-                3 => 1 << 24,
-                _ => (rng as u32) >> (i % 31 + 1),
-            };
-            let n = (r as u64) << FRAC;
-            let s = sqrt_scaled(r) as u64;
-            assert_eq!(sqrt_digits(r) as u64, s, "{r}");
-            assert!(s * s <= n && (s + 1) * (s + 1) > n, "{r}");
-        }
     }
 
     #[test]

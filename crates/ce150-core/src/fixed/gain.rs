@@ -1,0 +1,224 @@
+//! `Gain`: the form in which an [`I8F24`] step multiplies by a constant coefficient.
+//!
+//! A full Q7.24 × Q7.24 product needs the 64-bit product of two words, which a Cortex-M0 (a
+//! 32 × 32 → 32 multiplier) builds from four multiplies and a carry chain. Nearly every product
+//! in the controller is a state times a coefficient fixed at construction, and a coefficient
+//! needs relative precision, not 32 bits: stored as a 15-bit mantissa with an exponent,
+//! c = m·2⁻ᵉ, the product takes two multiplies of the value's 16-bit halves by m, both exact
+//! in 32 bits, and is still the exactly rounded m·2⁻ᵉ·x.
+//!
+//! Precision: |m| ∈ [2¹⁴, 2¹⁵), so c is held to a relative 2⁻¹⁵ ≈ 3·10⁻⁵ (a parameter error
+//! far below the model's own uncertainty; dyadic values such as 1, ½ or 2⁻⁷ are exact). Range:
+//! 2⁻³⁴ ≤ |c| < 2¹⁴ (smaller values are held with fewer mantissa bits, down to zero).
+
+use super::I8F24;
+
+/// Largest exponent: 2⁻⁴⁸·2¹⁵ = 2⁻³³; a product by anything smaller is below the resolution.
+const E_MAX: i32 = 48;
+
+/// A coefficient c = m·2⁻ᵉ for [`I8F24`] products (see the module documentation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub struct Gain {
+    /// Signed mantissa, |m| < 2¹⁵.
+    m: i32,
+    /// e − 17: ≥ 0 for |c| < ¼ (the product only shifts right), < 0 for larger gains.
+    shift: i32,
+    /// 2^(e−1), the rounding half, for the larger gains.
+    half: i32,
+}
+
+impl Gain {
+    /// The gain closest to `c` (relative error ≤ 2⁻¹⁵), or `None` when |c| ≥ 2¹⁴ or `c` is
+    /// not finite.
+    ///
+    /// ```
+    /// use ce150_core::fixed::Gain;
+    /// let g = Gain::from_f64(0.1).unwrap();
+    /// assert!((g.to_f64() - 0.1).abs() <= 0.1 / 32768.0);
+    /// assert_eq!(Gain::from_f64(0.25).unwrap().to_f64(), 0.25);
+    /// assert!(Gain::from_f64(20_000.0).is_none());
+    /// ```
+    pub fn from_f64(c: f64) -> Option<Self> {
+        if !c.is_finite() {
+            return None;
+        }
+        let mag = c.abs();
+        // The largest exponent whose rounded mantissa fits: the most mantissa bits.
+        let mut e = E_MAX;
+        loop {
+            let v = mag * libm::ldexp(1.0, e);
+            if v < 32767.5 {
+                let m = (v + 0.5) as i32;
+                let m = if c < 0.0 { -m } else { m };
+                let shift = e - 17;
+                let half = if shift < 0 { 1 << (e - 1) } else { 0 };
+                return Some(Self { m, shift, half });
+            }
+            if e == 1 {
+                return None;
+            }
+            e -= 1;
+        }
+    }
+
+    /// The value m·2⁻ᵉ.
+    pub fn to_f64(self) -> f64 {
+        self.m as f64 * libm::ldexp(1.0, -(self.shift + 17))
+    }
+
+    /// Whether the gain is positive (a decay factor must be).
+    #[inline(always)]
+    pub(super) fn is_positive(self) -> bool {
+        self.m > 0
+    }
+
+    /// ⌊m·2⁻ᵉ·x + ½⌋ for a raw Q7.24 word x, saturated: exact. One 64-bit product on a 64-bit
+    /// machine, [`Gain::apply_halves`] elsewhere; the same bits either way.
+    #[inline(always)]
+    pub(super) fn apply(self, x: I8F24) -> I8F24 {
+        #[cfg(target_pointer_width = "64")]
+        return self.apply_wide(x);
+        #[cfg(not(target_pointer_width = "64"))]
+        return self.apply_halves(x);
+    }
+
+    /// [`Gain::apply`] through one 64-bit product.
+    #[cfg_attr(not(target_pointer_width = "64"), allow(dead_code))]
+    #[inline(always)]
+    fn apply_wide(self, x: I8F24) -> I8F24 {
+        let e = self.shift + 17;
+        let p = (x.to_raw() as i64 * self.m as i64 + (1i64 << (e - 1))) >> e;
+        I8F24::from_raw(p.clamp(i32::MIN as i64, i32::MAX as i64) as i32)
+    }
+
+    /// [`Gain::apply`] with two 32-bit multiplies of the value's 16-bit halves: a Cortex-M0
+    /// has no 64-bit product.
+    #[cfg_attr(target_pointer_width = "64", allow(dead_code))]
+    #[inline(always)]
+    fn apply_halves(self, x: I8F24) -> I8F24 {
+        let x = x.to_raw();
+        // x = xh·2¹⁶ + xl with xh signed and xl ∈ [0, 2¹⁶); |xh·m| < 2³⁰, |xl·m| < 2³¹.
+        let b = (x & 0xFFFF) * self.m;
+        // p = ⌊x·m/2¹⁶⌋ (|p| < 2³⁰ + 2¹⁵).
+        let p = ((x >> 16) * self.m) + (b >> 16);
+        if self.shift >= 0 {
+            // ⌊p/2^(e−16) + ½⌋ as (⌊p/2^(e−17)⌋ + 1)/2: nothing can overflow.
+            I8F24::from_raw(((p >> self.shift) + 1) >> 1)
+        } else {
+            self.apply_large(p, b)
+        }
+    }
+
+    /// The rest of [`Gain::apply_halves`] for |c| ≥ ¼, out of line: a third of the gains, and twice
+    /// the code of the small ones.
+    #[inline(never)]
+    fn apply_large(self, p: i32, b: i32) -> I8F24 {
+        // x·m/2ᵉ + ½ = p·2^(16−e) + ((b mod 2¹⁶) + 2^(e−1))/2ᵉ, the second term in
+        // [0, 2^(16−e)]: if p·2^(16−e) is out of range, so is the result (or it is −2³¹).
+        let left = -1 - self.shift; // 16 − e, 0 ..= 15
+        let low = ((b & 0xFFFF) + self.half) >> (self.shift + 17);
+        let high = p << left;
+        I8F24::from_raw(if high >> left != p {
+            if p < 0 { i32::MIN } else { i32::MAX }
+        } else {
+            high.saturating_add(low)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixed::FRAC;
+
+    fn exact(x: i32, g: Gain) -> i32 {
+        let e = g.shift + 17;
+        let p = x as i128 * g.m as i128 + (1i128 << (e - 1));
+        (p >> e).clamp(i32::MIN as i128, i32::MAX as i128) as i32
+    }
+
+    fn rng(state: &mut u64) -> u64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        *state
+    }
+
+    /// Every product is the exactly rounded (half up) and saturated m·2⁻ᵉ·x, for gains across
+    /// the whole exponent range, both signs, and values across the whole word.
+    #[test]
+    fn the_product_is_the_rounded_exact_one() {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let edges = [
+            0,
+            1,
+            -1,
+            0xFFFF,
+            0x1_0000,
+            -0x1_0000,
+            i32::MAX,
+            i32::MIN,
+            1 << 24,
+        ];
+        for i in 0..200_000u32 {
+            let c = {
+                let r = rng(&mut s);
+                let mag = libm::ldexp(
+                    1.0 + (r >> 11) as f64 / (1u64 << 53) as f64,
+                    (r % 47) as i32 - 34,
+                );
+                if r & (1 << 10) != 0 { -mag } else { mag }
+            };
+            let Some(g) = Gain::from_f64(c) else {
+                assert!(c.abs() >= 16383.0, "{c}");
+                continue;
+            };
+            let x = if (i as usize) < edges.len() * 40 {
+                edges[i as usize % edges.len()]
+            } else {
+                (rng(&mut s) as i32) >> (i % 32)
+            };
+            assert_eq!(
+                g.apply(I8F24::from_raw(x)).to_raw(),
+                exact(x, g),
+                "{x} × {g:?}"
+            );
+        }
+    }
+
+    /// The stored value is within 2⁻¹⁵ (relative) of the requested one, exact for powers of
+    /// two, and the range ends where documented.
+    #[test]
+    fn a_gain_holds_its_value_to_the_stated_precision() {
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..20_000 {
+            let r = rng(&mut s);
+            let c = libm::ldexp(
+                1.0 + (r >> 11) as f64 / (1u64 << 53) as f64,
+                (r % 47) as i32 - 33,
+            );
+            let c = if r & 1 == 1 { -c } else { c };
+            match Gain::from_f64(c) {
+                Some(g) => assert!((g.to_f64() - c).abs() <= c.abs() / 32768.0, "{c}"),
+                None => assert!(c.abs() >= 16383.0, "{c}"),
+            }
+        }
+        for k in -33..14 {
+            let c = libm::ldexp(1.0, k);
+            assert_eq!(Gain::from_f64(c).map(Gain::to_f64), Some(c), "2^{k}");
+            assert_eq!(Gain::from_f64(-c).map(Gain::to_f64), Some(-c), "-2^{k}");
+        }
+        assert_eq!(Gain::from_f64(0.0).map(Gain::to_f64), Some(0.0));
+        assert!(Gain::from_f64(16384.0).is_none());
+        assert!(Gain::from_f64(f64::NAN).is_none());
+        assert!(Gain::from_f64(f64::NEG_INFINITY).is_none());
+        // A product by one is the identity, by ½ a rounded halving.
+        let one = Gain::from_f64(1.0).unwrap();
+        for x in [0, 5, -5, i32::MAX, i32::MIN, 1 << FRAC] {
+            assert_eq!(one.apply(I8F24::from_raw(x)).to_raw(), x);
+        }
+        let half = Gain::from_f64(0.5).unwrap();
+        assert_eq!(half.apply(I8F24::from_raw(3)).to_raw(), 2);
+        assert_eq!(half.apply(I8F24::from_raw(-3)).to_raw(), -1);
+    }
+}
