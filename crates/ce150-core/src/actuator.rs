@@ -40,7 +40,7 @@ impl<S: Scalar> MotorLag<S> {
         })
     }
 
-    #[inline]
+    #[inline(always)]
     fn advance(&self, x: &mut [S; 2], u: S) {
         let (d0, d1) = (x[0] - u, x[1] - u);
         *x = [
@@ -75,7 +75,7 @@ impl<S: Scalar> Prefilter<S> {
         })
     }
 
-    #[inline]
+    #[inline(always)]
     fn advance(&self, x: &mut [S; 2], w: S) {
         let (d0, d1) = (x[0] - w, x[1]);
         *x = [
@@ -174,7 +174,7 @@ impl<S: Scalar> Actuator<S> {
 
     /// Advances the motor model with the applied (saturated) command and returns the predicted
     /// rotor speed at the start and the end of the sample, MU.
-    #[inline]
+    #[inline(always)]
     pub fn predict(&self, s: &mut ActuatorState<S>, u_applied: S) -> [S; 2] {
         let before = s.motor[1];
         self.motor.advance(&mut s.motor, u_applied);

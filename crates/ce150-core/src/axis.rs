@@ -180,13 +180,21 @@ impl<S: Scalar> Axis<S> {
     /// motor is running at now (0 with the motors off, the trim when hovering). The reference
     /// filter starts at `q`; the observer's estimate starts consistent with rest under `u`.
     pub fn init(&self, q: S, u: S) -> AxisState<S> {
+        let mut s = AxisState::default();
+        self.reset(&mut s, q, u);
+        s
+    }
+
+    /// [`Axis::init`] in place, field by field: the controller's fault recovery calls it from
+    /// the step, where a whole-state copy would pull a `memcpy` into the step's code.
+    pub fn reset(&self, s: &mut AxisState<S>, q: S, u: S) {
         let u = u.clamp_to(self.u_min, self.u_max);
-        let mut s = AxisState {
-            reference: self.reference.rest_state(q),
-            difference: self.diff.rest_state(q),
-            u,
-            ..AxisState::default()
-        };
+        s.reference = self.reference.rest_state(q);
+        s.difference = self.diff.rest_state(q);
+        s.u = u;
+        s.integrator = S::ZERO;
+        s.observer = ObserverState::default();
+        s.actuator = ActuatorState::default();
         match &self.law {
             Law::DobSmc { dob, actuator, .. } => {
                 // At rest q̈ = a − d = 0, so the disturbance reads d = a.
@@ -200,7 +208,6 @@ impl<S: Scalar> Axis<S> {
                 s.integrator = u;
             }
         }
-        s
     }
 
     /// One control sample: measured position `q` (rad, finite) and raw reference `r` (rad).

@@ -155,7 +155,10 @@ impl<S: Scalar> Controller<S> {
         }
         if s.fault_count > 0 {
             // Recover from the first good sample, bumpless from the command now running.
-            *s = self.init(q, [s.axes[0].u, s.axes[1].u]);
+            for (axis, (st, qi)) in self.axes.iter().zip(s.axes.iter_mut().zip(q)) {
+                axis.reset(st, qi, st.u);
+            }
+            s.fault_count = 0;
         }
         let e = self.axes[0].step(&mut s.axes[0], q[0], r[0]);
         let a = self.axes[1].step(&mut s.axes[1], q[1], r[1]);

@@ -135,7 +135,7 @@ impl<S: Scalar> DisturbanceObserver<S> {
     }
 
     /// (v̂, d̂) at the sample whose position is `q`.
-    #[inline]
+    #[inline(always)]
     fn propagate(&self, s: &ObserverState<S>, q: S) -> (S, S) {
         // v̂⁺ = w + Φ₀₀(v̂ − w) + Φ₀₁(d̂ − a), d̂⁺ = a + Φ₁₀(v̂ − w) + Φ₁₁(d̂ − a), w = Δq/dt,
         // in the deviations dv = v̂ − w and dd = d̂ − a: every coefficient multiplies a small
@@ -149,7 +149,7 @@ impl<S: Scalar> DisturbanceObserver<S> {
     }
 
     /// The estimates at the sample whose position is `q`, without changing the state.
-    #[inline]
+    #[inline(always)]
     pub fn estimate(&self, s: &ObserverState<S>, q: S) -> Estimate<S> {
         let (velocity, disturbance) = self.propagate(s, q);
         Estimate {
@@ -159,7 +159,7 @@ impl<S: Scalar> DisturbanceObserver<S> {
     }
 
     /// Moves the state to the sample whose position is `q` and returns the estimates there.
-    #[inline]
+    #[inline(always)]
     pub fn update(&self, s: &mut ObserverState<S>, q: S) -> Estimate<S> {
         let e = self.estimate(s, q);
         s.velocity = e.velocity;
@@ -170,20 +170,20 @@ impl<S: Scalar> DisturbanceObserver<S> {
 
     /// Records `a`, the acceleration applied from this sample to the next (rad/s², after
     /// saturation).
-    #[inline]
+    #[inline(always)]
     pub fn apply(&self, s: &mut ObserverState<S>, a: S) {
         s.a = a;
     }
 
     /// [`update`](Self::update) to `q` then [`apply`](Self::apply) `a`.
-    #[inline]
+    #[inline(always)]
     pub fn advance(&self, s: &mut ObserverState<S>, q: S, a: S) {
         self.update(s, q);
         self.apply(s, a);
     }
 
     /// The estimates at `q`, then `a` applied: one whole sample.
-    #[inline]
+    #[inline(always)]
     pub fn step(&self, s: &mut ObserverState<S>, q: S, a: S) -> Estimate<S> {
         let e = self.update(s, q);
         self.apply(s, a);

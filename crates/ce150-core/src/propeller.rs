@@ -33,21 +33,12 @@ impl Propeller {
         a_n: f64,
     ) -> Result<PropellerMap<S>, ConfigError> {
         // τ/a_N = (a/a_N) ω|ω| + (b/a_N) ω. The inverse ω = (√(b² + 4a·a_N·acc) − b)/2a is
-        // written as c·√(h + g·acc) − off with every coefficient of order one, so that a
-        // fixed-point scalar resolves it: b² (~1e-4) would otherwise sit at its resolution.
-        // Demands are clamped to the acceleration at twice full speed (the command saturates
-        // long before), which bounds the root's argument; s scales it to at most 64.
+        // written as √(h + g·acc) − off with h = (b/2a)², g = a_N/a and off = b/2a: one
+        // product, and the root's argument is (b/2a + ω)², at most (off + 2)² since demands are
+        // clamped to the acceleration at twice full speed (the command saturates long before).
         let limit = (4.0 * self.a + 2.0 * self.b) / a_n;
-        let (c, h, g, off) = if self.b > 0.0 {
-            let base = self.b / (2.0 * self.a);
-            let gain = 4.0 * self.a * a_n / (self.b * self.b);
-            let s = ((1.0 + gain * limit) / 64.0).max(1.0);
-            (base * libm::sqrt(s), 1.0 / s, gain / s, base)
-        } else {
-            let gain = a_n / self.a;
-            let s = (gain * limit / 64.0).max(1.0);
-            (libm::sqrt(s), 0.0, gain / s, 0.0)
-        };
+        let off = self.b / (2.0 * self.a);
+        let (h, g) = (off * off, a_n / self.a);
         let (k, q) = (
             |x: f64| coefficient::<S>(x, "propeller_a"),
             |x: f64| gain::<S>(x, "propeller_a"),
@@ -57,7 +48,6 @@ impl Propeller {
             qb: k(self.b / a_n)?,
             qa_sum: q(0.25 * self.a / a_n)?,
             qb_sum: k(0.5 * self.b / a_n)?,
-            c: q(c)?,
             h: k(h)?,
             g: q(g)?,
             off: k(off)?,
@@ -75,7 +65,6 @@ pub struct PropellerMap<S: Scalar> {
     /// qa/4 and qb/2: the acceleration at the mean of two speeds from their sum.
     qa_sum: S::Gain,
     qb_sum: S,
-    c: S::Gain,
     h: S,
     g: S::Gain,
     off: S,
@@ -84,14 +73,14 @@ pub struct PropellerMap<S: Scalar> {
 
 impl<S: Scalar> PropellerMap<S> {
     /// Acceleration produced at speed `w`: (a ω|ω| + b ω)/a_N, rad/s².
-    #[inline]
+    #[inline(always)]
     pub fn acceleration(&self, w: S) -> S {
         (w.abs().scale(self.qa) + self.qb) * w
     }
 
     /// Acceleration at the mean speed (w₀ + w₁)/2, from the sum with the halving folded into
     /// the coefficients, rad/s².
-    #[inline]
+    #[inline(always)]
     pub fn mean_acceleration(&self, w0: S, w1: S) -> S {
         let s = w0 + w1;
         (s.abs().scale(self.qa_sum) + self.qb_sum) * s
@@ -99,12 +88,12 @@ impl<S: Scalar> PropellerMap<S> {
 
     /// Speed (MU) that produces acceleration `acc` (rad/s²): the exact inverse for demands up
     /// to the acceleration at twice full speed; beyond, that speed (the command saturates).
-    #[inline]
+    #[inline(always)]
     pub fn speed_for(&self, acc: S) -> S {
         // |acc| ≥ 0; the comparison also sends NaN to the limit.
         let x = acc.abs();
         let x = if x < self.limit { x } else { self.limit };
-        let m = (self.h + x.scale(self.g)).sqrt().scale(self.c) - self.off;
+        let m = (self.h + x.scale(self.g)).sqrt() - self.off;
         m.with_sign_of(acc)
     }
 }

@@ -106,7 +106,7 @@ impl<S: Scalar> ReferenceFilter<S> {
     }
 
     /// q_ref, q̇_ref, q̈_ref of a state: q = x₃, q̇ = ω(x₂ − x₃), q̈ = ω²(x₁ − 2x₂ + x₃).
-    #[inline]
+    #[inline(always)]
     pub fn output(&self, s: &ReferenceState<S>) -> Smoothed<S> {
         let [x1, x2, x3] = s.lags;
         Smoothed {
@@ -117,7 +117,7 @@ impl<S: Scalar> ReferenceFilter<S> {
     }
 
     /// Clamps a raw reference to the range; a non-finite one (floats) becomes `fallback`.
-    #[inline]
+    #[inline(always)]
     pub fn clamp(&self, r: S, fallback: S) -> S {
         // In range (the common case) costs one comparison, which NaN and ±∞ fail.
         if (r - self.centre).abs() <= self.half_width {
@@ -133,16 +133,17 @@ impl<S: Scalar> ReferenceFilter<S> {
 
     /// Advances the filter by one sample toward the raw reference `r` (clamped here) and
     /// returns the new q_ref, q̇_ref, q̈_ref.
-    #[inline]
+    #[inline(always)]
     pub fn advance(&self, s: &mut ReferenceState<S>, r: S) -> Smoothed<S> {
         let r = self.clamp(r, s.lags[2]);
-        let [d1, d2, d3] = s.lags.map(|x| x - r);
+        let [x1, x2, x3] = s.lags;
+        let (d1, d2, d3) = (x1 - r, x2 - r, x3 - r);
         // r + p·d written as x − d.decay_step(1 − p): in fixed point each lag settles on r
         // exactly.
         s.lags = [
-            s.lags[0] - d1.decay_step(self.c),
-            s.lags[1] - d2.decay_step(self.c) + d1.scale(self.ap),
-            s.lags[2] - d3.decay_step(self.c) + d1.scale(self.a2p) + d2.scale(self.ap),
+            x1 - d1.decay_step(self.c),
+            x2 - d2.decay_step(self.c) + d1.scale(self.ap),
+            x3 - d3.decay_step(self.c) + d1.scale(self.a2p) + d2.scale(self.ap),
         ];
         self.output(s)
     }

@@ -20,17 +20,19 @@ pub struct SlidingConfig {
 
 /// The reaching term's shape, resolved once from α and the boundary layer.
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// The reaching term k·f(σ), each with k folded into its coefficients where that saves a
+/// product.
 enum Law<S: Scalar> {
     /// k sign σ (α = ½, no layer).
     Sign,
     /// k σ (α = 1).
     Linear,
-    /// k sat(σ/w): `inv_w` = 1/w (α = ½ with a layer).
-    SaturatedSign { inv_w: S::Gain },
-    /// k |σ|^½ sign σ (α = ¾), linear with slope w^(−½) inside |σ| < w.
-    Root { w: S, slope: S::Gain },
-    /// k |σ|^β sign σ, β = 2α − 1, linear with slope w^(β−1) inside |σ| < w.
-    Power { beta: S, w: S, slope: S::Gain },
+    /// k sat(σ/w) = clamp(σ·k/w, −k, k) (α = ½ with a layer).
+    SaturatedSign { k_inv_w: S::Gain, k: S },
+    /// k |σ|^½ sign σ (α = ¾), linear with slope k w^(−½) inside |σ| < w.
+    Root { w: S, k_slope: S::Gain },
+    /// k |σ|^β sign σ, β = 2α − 1, linear with slope k w^(β−1) inside |σ| < w.
+    Power { beta: S, w: S, k_slope: S::Gain },
 }
 
 /// Sliding surface and reaching law for one axis.
@@ -88,7 +90,8 @@ impl<S: Scalar> SlidingSurface<S> {
         } else if beta <= 1e-12 {
             if w > 0.0 {
                 Law::SaturatedSign {
-                    inv_w: gain::<S>(1.0 / w, "boundary_layer")?,
+                    k_inv_w: gain::<S>(cfg.k / w, "boundary_layer")?,
+                    k: coefficient(cfg.k, "k")?,
                 }
             } else {
                 Law::Sign
@@ -98,8 +101,8 @@ impl<S: Scalar> SlidingSurface<S> {
             // fixed point).
             Law::Root {
                 w: coefficient(w, "boundary_layer")?,
-                slope: gain::<S>(
-                    if w > 0.0 { 1.0 / libm::sqrt(w) } else { 0.0 },
+                k_slope: gain::<S>(
+                    if w > 0.0 { cfg.k / libm::sqrt(w) } else { 0.0 },
                     "boundary_layer",
                 )?,
             }
@@ -112,7 +115,7 @@ impl<S: Scalar> SlidingSurface<S> {
             Law::Power {
                 beta: coefficient(beta, "alpha")?,
                 w: coefficient(w, "boundary_layer")?,
-                slope: gain::<S>(slope, "boundary_layer")?,
+                k_slope: gain::<S>(cfg.k * slope, "boundary_layer")?,
             }
         };
         Ok(Self {
@@ -123,40 +126,37 @@ impl<S: Scalar> SlidingSurface<S> {
     }
 
     /// σ = ė + k₁e.
-    #[inline]
+    #[inline(always)]
     pub fn sigma(&self, e: S, e_dot: S) -> S {
         e_dot + e.scale(self.k1)
     }
 
     /// (σ, q̈_des) with q̈_des = q̈_ref − k₁ė − k|σ|^(2α−1) sign σ (eqs 25, 27); `e` = q − q_ref.
-    #[inline]
+    #[inline(always)]
     pub fn desired_acceleration(&self, e: S, e_dot: S, qdd_ref: S) -> (S, S) {
         let sigma = self.sigma(e, e_dot);
-        let switching = match self.law {
-            Law::Sign => sigma.signum0(),
-            Law::Linear => sigma,
-            Law::SaturatedSign { inv_w } => sigma.scale(inv_w).clamp_to(-S::ONE, S::ONE),
-            Law::Root { w, slope } => {
+        let reaching = match self.law {
+            Law::Sign => sigma.signum0().scale(self.k),
+            Law::Linear => sigma.scale(self.k),
+            Law::SaturatedSign { k_inv_w, k } => sigma.scale(k_inv_w).clamp_to(-k, k),
+            Law::Root { w, k_slope } => {
                 let m = sigma.abs();
                 if m < w {
-                    sigma.scale(slope)
+                    sigma.scale(k_slope)
                 } else {
-                    m.sqrt().with_sign_of(sigma)
+                    m.sqrt().with_sign_of(sigma).scale(self.k)
                 }
             }
-            Law::Power { beta, w, slope } => {
+            Law::Power { beta, w, k_slope } => {
                 let m = sigma.abs();
                 if m < w {
-                    sigma.scale(slope)
+                    sigma.scale(k_slope)
                 } else {
-                    m.powf(beta).with_sign_of(sigma)
+                    m.powf(beta).with_sign_of(sigma).scale(self.k)
                 }
             }
         };
-        (
-            sigma,
-            qdd_ref - e_dot.scale(self.k1) - switching.scale(self.k),
-        )
+        (sigma, qdd_ref - e_dot.scale(self.k1) - reaching)
     }
 }
 
