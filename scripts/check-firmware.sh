@@ -5,7 +5,9 @@
 # Asserts the targets' trajectory checksums equal the host's (bit for bit; for f32 that is
 # stronger than the stated tolerance of 10 µrad on the final errors, which is checked too),
 # that no panic path and (fixed point) no soft-float routine is reachable from the controller
-# step, and prints the measured cost, sizes and stack. Installs what it needs.
+# step, that the cost targets hold (instructions per step ≤ 400 on the M4F and ≤ 2 500 on the
+# M0, controller flash ≤ 8 KiB, state ≤ 256 B), and prints the measured cost, sizes and stack.
+# Installs what it needs.
 set -euo pipefail
 shopt -s inherit_errexit # a failed build inside $(...) stops the script
 cd "$(dirname "$0")/.."
@@ -74,10 +76,11 @@ fi
 fail=0
 for t in "${targets[@]}"; do
   elf=$(build "$t")
+  # Targets (issue #4): instructions per controller step, controller flash, state of both axes.
   if [ "$t" = thumbv7em-none-eabihf ]; then
-    machine="-machine mps2-an386 -cpu cortex-m4"; scalar=F32; flags=""
+    machine="-machine mps2-an386 -cpu cortex-m4"; scalar=F32; flags=""; max_instructions=400
   else
-    machine="-machine microbit -cpu cortex-m0"; scalar=I8F24; flags="--no-float"
+    machine="-machine microbit -cpu cortex-m0"; scalar=I8F24; flags="--no-float"; max_instructions=2500
   fi
   echo "firmware: $t under qemu ($machine)"
   # -icount shift=0: one instruction per ns of virtual time, so SysTick counts instructions.
@@ -102,6 +105,20 @@ print(f"firmware: final errors target {t} host {h} µrad")
 sys.exit(1 if bad else 0)
 PY
   python3 scripts/firmware_report.py "$objdump" "$nm" "$elf" $flags | tee "$out/$t.report.txt" || fail=1
+  python3 - "$out/$t.txt" "$out/$t.report.txt" "$max_instructions" <<'PY' || fail=1
+import re, sys
+text = open(sys.argv[1]).read() + open(sys.argv[2]).read()
+get = lambda key: float(re.search(key + r"=([0-9.]+)", text).group(1))
+checks = [
+    ("instructions per step", get("instructions_per_step"), float(sys.argv[3])),
+    ("controller flash bytes", get("controller_flash_bytes"), 8192),
+    ("state bytes", get("state_bytes"), 256),
+]
+bad = [f"{what} {value:g} > {limit:g}" for what, value, limit in checks if value > limit]
+for b in bad:
+    print(f"firmware: target missed: {b}", file=sys.stderr)
+sys.exit(1 if bad else 0)
+PY
 done
 
 # The float check must be able to fail: from the M0 firmware's entry point, which runs the
@@ -114,4 +131,4 @@ if ! grep -q "soft-float routine reachable" <<< "$control"; then
 fi
 
 [ "$fail" = 0 ] || { echo "firmware: FAILED" >&2; exit 1; }
-echo "firmware: targets match the host; no panic (and, in fixed point, no float) reachable from the step"
+echo "firmware: targets match the host and meet their cost targets; no panic (and, in fixed point, no float) reachable from the step"

@@ -8,7 +8,8 @@ target, and every function address in a function's literal pool, which is how si
 Thumb code calls through a register), transitively, and fails if any reachable function is a
 panic path, makes an indirect call whose target is not such a constant, or, with --no-float,
 is a soft-float routine. `--root` starts the graph elsewhere (the negative control). Prints the
-controller's code size (sum of the reachable functions) and the core's .data/.bss symbols.
+controller's code size (sum of the reachable functions), the read-only tables that code loads
+the addresses of, their sum (the controller's flash), and the core's .data/.bss symbols.
 """
 
 import bisect
@@ -119,13 +120,19 @@ def main() -> int:
     sizes = {}
     out = subprocess.run([nm, "-S", "-C", "--size-sort", elf], capture_output=True, text=True, check=True).stdout
     data = []
+    objects = []  # read-only data: (address, size, name)
     for line in out.splitlines():
         parts = line.split(maxsplit=3)
         if len(parts) == 4:
-            _addr, size, kind, name = parts
+            addr, size, kind, name = parts
             sizes[name] = int(size, 16)
             if kind.lower() in ("d", "b") and "ce150_core" in name:
                 data.append((name, int(size, 16)))
+            if kind.lower() == "r":
+                objects.append((int(addr, 16), int(size, 16), name))
+    # Tables the reachable code addresses through its literal pools are flash it needs too.
+    pool_words = set().union(*(funcs.get(f, {}).get("words", set()) for f in seen))
+    rodata = {name: size for a, size, name in objects if any(a <= w < a + size for w in pool_words)}
     bad = []
     for f in sorted(seen):
         if PANIC.search(f):
@@ -135,10 +142,14 @@ def main() -> int:
         if no_float and SOFT_FLOAT.search(f):
             bad.append(f"soft-float routine reachable from {root}: {f}")
     text = sum(sizes.get(f, 0) for f in seen)
+    tables = sum(rodata.values())
     print(f"reachable_functions={len(seen)} controller_text_bytes={text} "
+          f"controller_rodata_bytes={tables} controller_flash_bytes={text + tables} "
           f"core_data_bss_bytes={sum(s for _, s in data)}")
     for f in sorted(seen, key=lambda f: -sizes.get(f, 0)):
         print(f"  {sizes.get(f, 0):6d}  {f}")
+    for name, size in sorted(rodata.items(), key=lambda kv: -kv[1]):
+        print(f"  {size:6d}  {name} (read-only data)")
     for b in bad:
         print(f"firmware: {b}", file=sys.stderr)
     return 1 if bad else 0
