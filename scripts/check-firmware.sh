@@ -74,6 +74,7 @@ if [ "$(grep 'scalar=f32 ' "$out/host.txt" | cut -d' ' -f2)" != "$(grep 'scalar=
 fi
 
 fail=0
+loop_steps=$(sed -n 's/^pub const STEPS: usize = \([0-9]*\);/\1/p' "$fw/src/lib.rs")
 for t in "${targets[@]}"; do
   elf=$(build "$t")
   # Targets (issue #4): instructions per controller step, controller flash, state of both axes.
@@ -104,7 +105,17 @@ bad = [abs(a - b) for a, b in zip(t, h) if abs(a - b) > 10.0]
 print(f"firmware: final errors target {t} host {h} µrad")
 sys.exit(1 if bad else 0)
 PY
-  python3 scripts/firmware_report.py "$objdump" "$nm" "$elf" $flags | tee "$out/$t.report.txt" || fail=1
+  python3 scripts/firmware_report.py "$objdump" "$nm" "$elf" $flags --ranges "$out/$t.ranges" \
+    | tee "$out/$t.report.txt" || fail=1
+  # Every step's instructions, from an execution trace of the controller's code alone (the
+  # SysTick figure above is the replay's mean): the worst step must meet the target too.
+  timeout 600 qemu-system-arm $machine -nographic -monitor none -serial none \
+    -semihosting-config enable=on,target=native -kernel "$elf" \
+    -d in_asm,exec,nochain -dfilter "$(cut -d' ' -f1 "$out/$t.ranges" | paste -sd, -)" \
+    -D "$out/$t.trace" > /dev/null
+  python3 scripts/firmware_trace.py "$out/$t.ranges" "$out/$t.trace" ce150_controller_step \
+    "$loop_steps" "$max_instructions" | tee "$out/$t.trace.txt" || fail=1
+  rm -f "$out/$t.trace"
   python3 - "$out/$t.txt" "$out/$t.report.txt" "$max_instructions" <<'PY' || fail=1
 import re, sys
 text = open(sys.argv[1]).read() + open(sys.argv[2]).read()

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Static checks and sizes of the firmware's controller step, from the linked ELF.
 
-usage: firmware_report.py OBJDUMP NM ELF [--no-float] [--root FUNCTION]
+usage: firmware_report.py OBJDUMP NM ELF [--no-float] [--root FUNCTION] [--ranges FILE]
 
 Builds the call graph of `ce150_controller_step` from the disassembly (every direct `bl`/`b`
 target, and every function address in a function's literal pool, which is how size-optimised
@@ -10,6 +10,8 @@ panic path, makes an indirect call whose target is not such a constant, or, with
 is a soft-float routine. `--root` starts the graph elsewhere (the negative control). Prints the
 controller's code size (sum of the reachable functions), the read-only tables that code loads
 the addresses of, their sum (the controller's flash), and the core's .data/.bss symbols.
+`--ranges` writes the reachable functions' address ranges, one `0xSTART+0xSIZE NAME` a line, for
+the instruction trace (firmware_trace.py).
 """
 
 import bisect
@@ -54,6 +56,7 @@ def main() -> int:
     objdump, nm, elf, *flags = sys.argv[1:]
     no_float = "--no-float" in flags
     root = flags[flags.index("--root") + 1] if "--root" in flags else ROOT
+    ranges_file = flags[flags.index("--ranges") + 1] if "--ranges" in flags else None
     dis = subprocess.run(
         [objdump, "-d", "--no-show-raw-insn", "-C", elf], capture_output=True, text=True, check=True
     ).stdout
@@ -133,6 +136,11 @@ def main() -> int:
     # Tables the reachable code addresses through its literal pools are flash it needs too.
     pool_words = set().union(*(funcs.get(f, {}).get("words", set()) for f in seen))
     rodata = {name: size for a, size, name in objects if any(a <= w < a + size for w in pool_words)}
+    if ranges_file:
+        with open(ranges_file, "w") as f:
+            for a in sorted(starts):
+                if starts[a] in seen:
+                    f.write(f"{a:#x}+{sizes.get(starts[a], 0):#x} {starts[a]}\n")
     bad = []
     for f in sorted(seen):
         if PANIC.search(f):

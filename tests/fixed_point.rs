@@ -107,14 +107,14 @@ fn command_difference<A: Scalar, B: Scalar>(name: &str, preset: Preset) -> f64 {
 
 /// Bound on the arithmetic's share, |u_fixed − u_f64| with the same coefficients on the same
 /// inputs: 10⁻³ MU, 0.1 % of full scale and 1.3·10⁻⁴ N·m of torque at the trim (measured:
-/// at most 2.1·10⁻⁴, actuator-aware on `paper-sim`).
+/// at most 1.9·10⁻⁴, actuator-aware).
 const ARITHMETIC_BOUND: f64 = 1e-3;
 /// Bound on |u_fixed − u_f64| with f64's own coefficients: 3·10⁻³ MU. A coefficient rounded
 /// to 15 bits moves by up to 3·10⁻⁵ of itself, and the step transients magnify that: the
 /// reference filter's pole 1 − e^(−ωdt) ≈ 0.002, rounded by 10⁻⁸, changes q̇_ref by ~10⁻⁵ rad/s,
 /// which the sliding law inside its layer (gain k/√w ≈ 18) and the compensator (37 at high
-/// frequency) carry into the command. Measured: 2.5·10⁻³ (`dob`, `nominal`), the same with
-/// f64 arithmetic and the rounded coefficients: a design 3·10⁻⁵ away, not an arithmetic error,
+/// frequency) carry into the command. Measured: 2.2·10⁻³ (actuator-aware, `paper-sim`), the
+/// same with f64 arithmetic and the rounded coefficients: a design 3·10⁻⁵ away, not an error,
 /// and the closed loops' IAE, ISE, overshoot and settling time stay within 0.1 % (below).
 const COMMAND_BOUND: f64 = 3e-3;
 

@@ -50,9 +50,11 @@ impl<S: Scalar> MotorLag<S> {
     }
 }
 
-/// The compensator's filter 1/(T_f s + 1)², in companion form (y, ẏ), ZOH-exact and stepped
-/// in deviation form about its equilibrium (w, 0): x⁺ = (w, 0) + Φ(x − (w, 0)), with Φᵢᵢ·x
-/// written as x − x.decay_step(1 − Φᵢᵢ) so that the equilibrium stays exact in fixed point.
+/// The compensator's filter 1/(T_f s + 1)², in companion form with the rate scaled by its time
+/// constant, (y, T_f ẏ), so that both states are in MU and every coefficient is small; ZOH-exact
+/// and stepped in deviation form about its equilibrium (w, 0): x⁺ = (w, 0) + Φ(x − (w, 0)),
+/// with Φᵢᵢ·x written as x − x.decay_step(1 − Φᵢᵢ) so that the equilibrium stays exact in fixed
+/// point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Prefilter<S: Scalar> {
     /// 1 − Φ₀₀, Φ₀₁, Φ₁₀, 1 − Φ₁₁.
@@ -69,8 +71,8 @@ impl<S: Scalar> Prefilter<S> {
         let c = |x: f64| gain::<S>(x, "compensator_time_constant");
         Ok(Self {
             c0: c(1.0 - phi[(0, 0)])?,
-            p01: c(phi[(0, 1)])?,
-            p10: c(phi[(1, 0)])?,
+            p01: c(phi[(0, 1)] / time_constant)?,
+            p10: c(phi[(1, 0)] * time_constant)?,
             c1: c(1.0 - phi[(1, 1)])?,
         })
     }
@@ -91,7 +93,7 @@ struct Compensator<S: Scalar> {
     filter: Prefilter<S>,
     /// (T/T_f)², on ω_d − y.
     q: S::Gain,
-    /// 2T − 2T²/T_f, s, on ẏ.
+    /// (2T − 2T²/T_f)/T_f, on T_f ẏ.
     c_rate: S::Gain,
 }
 
@@ -107,7 +109,7 @@ pub struct Actuator<S: Scalar> {
 pub struct ActuatorState<S> {
     /// Predicted (first lag, rotor speed), MU.
     pub motor: [S; 2],
-    /// Compensator filter (y, ẏ), MU and MU/s.
+    /// Compensator filter (y, T_f ẏ), MU.
     pub compensator: [S; 2],
 }
 
@@ -138,7 +140,7 @@ impl<S: Scalar> Actuator<S> {
             Some(Compensator {
                 filter: Prefilter::new(tf, dt)?,
                 q: gain::<S>((t / tf) * (t / tf), field)?,
-                c_rate: gain::<S>(2.0 * t - 2.0 * t * t / tf, field)?,
+                c_rate: gain::<S>((2.0 * t - 2.0 * t * t / tf) / tf, field)?,
             })
         } else {
             None
@@ -162,7 +164,7 @@ impl<S: Scalar> Actuator<S> {
             None => w_des,
             Some(c) => {
                 // u = y + 2Tẏ + T²ÿ with ÿ = (ω_d − y − 2T_f ẏ)/T_f², written as
-                // y + q(ω_d − y) + c_rate·ẏ: q ≈ 37 multiplies a small difference, not each of
+                // y + q(ω_d − y) + c_rate·T_f ẏ: q ≈ 37 multiplies a small difference, not each of
                 // two nearly cancelling terms q·ω_d and (1 − q)·y.
                 let y = s.compensator;
                 let u = y[0] + (w_des - y[0]).scale(c.q) + y[1].scale(c.c_rate);

@@ -55,9 +55,10 @@ pub struct ControllerConfig {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Controller<S: Scalar> {
     axes: [Axis<S>; 2],
-    /// Middle and half-width of each axis's accepted measurement range, rad.
-    centre: [S; 2],
-    half_width: [S; 2],
+    /// Each axis's accepted measurement range (the reference range widened by the tolerance),
+    /// rad.
+    lo: [S; 2],
+    hi: [S; 2],
     hold_samples: u32,
     decay: S::Gain,
 }
@@ -105,8 +106,8 @@ impl<S: Scalar> Controller<S> {
         let (e, a) = (&cfg.elevation.reference, &cfg.azimuth.reference);
         Ok(Self {
             axes: [Axis::new(&cfg.elevation, dt)?, Axis::new(&cfg.azimuth, dt)?],
-            centre: [e, a].map(|c| S::from_f64(0.5 * (c.min + c.max))),
-            half_width: [e, a].map(|c| S::from_f64(0.5 * (c.max - c.min) + tol)),
+            lo: [e, a].map(|c| S::from_f64(c.min - tol)),
+            hi: [e, a].map(|c| S::from_f64(c.max + tol)),
             hold_samples: cfg.fault.hold_samples,
             decay: gain::<S>(
                 libm::exp(-dt / cfg.fault.cut_time_constant),
@@ -129,9 +130,9 @@ impl<S: Scalar> Controller<S> {
     }
 
     fn valid(&self, q: [S; 2]) -> bool {
-        // |q − centre| ≤ half-width: one comparison per axis, false for NaN and ±∞ too.
-        (q[0] - self.centre[0]).abs() <= self.half_width[0]
-            && (q[1] - self.centre[1]).abs() <= self.half_width[1]
+        // False for NaN (every comparison with it is) and ±∞ too; `&` rather than `&&` keeps
+        // it free of branches for floats.
+        (q[0] >= self.lo[0]) & (q[0] <= self.hi[0]) & (q[1] >= self.lo[1]) & (q[1] <= self.hi[1])
     }
 
     /// One sample: measured (ψ, φ) and raw references (ψ_ref, φ_ref), rad. Total: any input

@@ -34,8 +34,6 @@ pub struct ReferenceFilter<S: Scalar> {
     w2: S::Gain,
     min: S,
     max: S,
-    centre: S,
-    half_width: S,
 }
 
 /// Filter state: the three cascaded lags, rad (x₃ is q_ref).
@@ -93,8 +91,6 @@ impl<S: Scalar> ReferenceFilter<S> {
             w2: gain::<S>(w * w, b)?,
             min: coefficient(cfg.min, lo)?,
             max: coefficient(cfg.max, hi)?,
-            centre: coefficient(0.5 * (cfg.min + cfg.max), hi)?,
-            half_width: coefficient(0.5 * (cfg.max - cfg.min), hi)?,
         })
     }
 
@@ -119,8 +115,8 @@ impl<S: Scalar> ReferenceFilter<S> {
     /// Clamps a raw reference to the range; a non-finite one (floats) becomes `fallback`.
     #[inline(always)]
     pub fn clamp(&self, r: S, fallback: S) -> S {
-        // In range (the common case) costs one comparison, which NaN and ±∞ fail.
-        if (r - self.centre).abs() <= self.half_width {
+        // In range (the common case) costs two comparisons, which NaN fails.
+        if (r >= self.min) & (r <= self.max) {
             r
         } else if !r.is_finite() {
             fallback

@@ -66,12 +66,6 @@ impl Gain {
         self.m as f64 * libm::ldexp(1.0, -(self.shift + 17))
     }
 
-    /// Whether the gain is positive (a decay factor must be).
-    #[inline(always)]
-    pub(super) fn is_positive(self) -> bool {
-        self.m > 0
-    }
-
     /// ⌊m·2⁻ᵉ·x + ½⌋ for a raw Q7.24 word x, saturated: exact. One 64-bit product on a 64-bit
     /// machine, [`Gain::apply_halves`] elsewhere; the same bits either way.
     #[inline(always)]
@@ -112,7 +106,7 @@ impl Gain {
     /// The rest of [`Gain::apply_halves`] for |c| ≥ ¼, out of line: a third of the gains, and twice
     /// the code of the small ones.
     #[inline(never)]
-    fn apply_large(self, p: i32, b: i32) -> I8F24 {
+    fn apply_large(&self, p: i32, b: i32) -> I8F24 {
         // x·m/2ᵉ + ½ = p·2^(16−e) + ((b mod 2¹⁶) + 2^(e−1))/2ᵉ, the second term in
         // [0, 2^(16−e)]: if p·2^(16−e) is out of range, so is the result (or it is −2³¹).
         let left = -1 - self.shift; // 16 − e, 0 ..= 15

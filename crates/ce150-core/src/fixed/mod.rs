@@ -140,8 +140,8 @@ impl Neg for I8F24 {
 
 impl Mul for I8F24 {
     type Output = Self;
-    /// Rounded to nearest (ties away from zero), saturating: one 64-bit product on a 64-bit
-    /// machine, [`mul_halves`] elsewhere. The same bits either way.
+    /// ⌊x·y + ½⌋ to the resolution (ties up, as [`Gain`] products), saturating: one 64-bit
+    /// product on a 64-bit machine, [`mul_halves`] elsewhere. The same bits either way.
     #[inline]
     fn mul(self, o: Self) -> Self {
         #[cfg(target_pointer_width = "64")]
@@ -155,40 +155,28 @@ impl Mul for I8F24 {
 #[cfg_attr(not(target_pointer_width = "64"), allow(dead_code))]
 #[inline]
 fn mul_wide(x: i32, y: i32) -> i32 {
-    let neg = (x ^ y) < 0;
-    let m = (x as i64 * y as i64).unsigned_abs();
-    let r = (m + (1 << (FRAC - 1))) >> FRAC;
-    if r >= 1 << 31 {
-        return if neg { i32::MIN } else { i32::MAX };
-    }
-    let r = r as i32;
-    if neg { -r } else { r }
+    let p = (x as i64 * y as i64 + (1 << (FRAC - 1))) >> FRAC;
+    p.clamp(i32::MIN as i64, i32::MAX as i64) as i32
 }
 
-/// The Q7.24 product of raw words from 16-bit halves and 32-bit words only: a Cortex-M0 has a
-/// 32 × 32 → 32 multiplier and no 64-bit one, and this is about three times cheaper than a call
-/// to the 64-bit multiply routine. Used on 32-bit targets; tested on every host.
+/// The Q7.24 product of raw words from signed 16-bit halves and 32-bit words only: a Cortex-M0
+/// has a 32 × 32 → 32 multiplier and no 64-bit one, and this is about three times cheaper than
+/// a call to the 64-bit multiply routine. Used on 32-bit targets; tested on every host.
 #[cfg_attr(target_pointer_width = "64", allow(dead_code))]
 #[inline]
 fn mul_halves(x: i32, y: i32) -> i32 {
-    let neg = (x ^ y) < 0;
-    let (x, y) = (x.unsigned_abs(), y.unsigned_abs());
+    // x = xh·2¹⁶ + xl, xh signed and xl ∈ [0, 2¹⁶); every partial product fits its word.
     let (xh, xl, yh, yl) = (x >> 16, x & 0xFFFF, y >> 16, y & 0xFFFF);
-    // |x·y| = hh·2³² + mid·2¹⁶ + ll; xh, yh ≤ 2¹⁵, so mid = xl·yh + xh·yl < 2³².
-    let ll = xl * yl;
-    let mid = xl * yh + xh * yl;
-    let hh = xh * yh;
-    // + 2²³ to round, then >> 24, carrying by hand.
-    let l = ll.wrapping_add(1 << (FRAC - 1));
-    let c0 = (l < ll) as u32;
-    let lo = (mid << 16).wrapping_add(l);
-    let c1 = (lo < l) as u32;
-    let hi = hh + (mid >> 16) + c0 + c1;
-    if hi >= 1 << (31 - (32 - FRAC)) {
-        return if neg { i32::MIN } else { i32::MAX };
+    let (hh, hl, lh, ll) = (xh * yh, xh * yl, xl * yh, (xl as u32) * (yl as u32));
+    // x·y + 2²³ = h·2³² + t·2¹⁶ + (ll mod 2¹⁶), with t < 3·2¹⁶ + 2⁷ the middle column and
+    // its carry; the result is ⌊(h·2³² + t·2¹⁶)/2²⁴⌋ = h·2⁸ + ⌊t/2⁸⌋.
+    let t = (hl & 0xFFFF) + (lh & 0xFFFF) + (ll >> 16) as i32 + (1 << (FRAC - 1 - 16));
+    let h = hh + (hl >> 16) + (lh >> 16);
+    let high = h << (32 - FRAC);
+    if high >> (32 - FRAC) != h {
+        return if h < 0 { i32::MIN } else { i32::MAX };
     }
-    let r = ((hi << (32 - FRAC)) | (lo >> FRAC)) as i32;
-    if neg { -r } else { r }
+    high.saturating_add(t >> (FRAC - 16))
 }
 
 impl Scalar for I8F24 {
@@ -270,13 +258,15 @@ impl Scalar for I8F24 {
         g.apply(self)
     }
 
-    /// `c·self` rounded to nearest, but at least one step (away from zero) for c > 0, so a
-    /// lag always reaches its target.
+    /// `c·self` rounded to nearest, but at least one step toward zero, so a lag always
+    /// reaches its target (c is a decay factor, 0 < c < 1: every caller's is 1 − Φᵢᵢ of a
+    /// validated stable system).
     #[inline(always)]
     fn decay_step(self, c: Gain) -> Self {
         let step = c.apply(self);
-        if step.0 == 0 && c.is_positive() {
-            Self(self.0.signum())
+        if step.0 == 0 {
+            // sign(self), branch-free: 0, or ±1 step.
+            Self((self.0 >> 31) | (self.0 != 0) as i32)
         } else {
             step
         }
@@ -349,16 +339,29 @@ mod tests {
         ];
         for &a in &vals {
             for &b in &vals {
-                let p = a as i64 * b as i64;
-                // Round half away from zero, then saturate.
-                let m = (p.unsigned_abs() + (1 << (FRAC - 1))) >> FRAC;
-                let signed = if p < 0 { -(m as i128) } else { m as i128 };
-                let want = signed.clamp(i32::MIN as i128, i32::MAX as i128) as i32;
+                // ⌊a·b/2²⁴ + ½⌋, then saturate.
+                let p = (a as i128 * b as i128 + (1 << (FRAC - 1))) >> FRAC;
+                let want = p.clamp(i32::MIN as i128, i32::MAX as i128) as i32;
                 let got = (I8F24::from_raw(a) * I8F24::from_raw(b)).to_raw();
                 assert_eq!(got, want, "{a} × {b}");
                 assert_eq!(mul_halves(a, b), want, "halves: {a} × {b}");
                 assert_eq!(mul_wide(a, b), want, "wide: {a} × {b}");
             }
+        }
+        // And random words of every magnitude.
+        let mut rng = 0x0123_4567_89ab_cdefu64;
+        for i in 0..200_000u32 {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            let (a, b) = (
+                (rng as i32) >> (i % 32),
+                ((rng >> 32) as i32) >> (i / 7 % 32),
+            );
+            let want = ((a as i128 * b as i128 + (1 << (FRAC - 1))) >> FRAC)
+                .clamp(i32::MIN as i128, i32::MAX as i128) as i32;
+            assert_eq!(mul_halves(a, b), want, "halves: {a} × {b}");
+            assert_eq!(mul_wide(a, b), want, "wide: {a} × {b}");
         }
     }
 
