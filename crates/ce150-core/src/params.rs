@@ -7,7 +7,7 @@ use crate::propeller::Propeller;
 ///
 /// Defaults are the values published with the open Simulink model of the CE150
 /// (JurCag/NN_for_FF_Compensation, `Param_HeliCE150_PID_FFCwithNN.m`), which cites the
-/// Humosoft manual. No parameter table of the paper's reference [13] is public.
+/// Humosoft manual. No parameter table of the paper's reference \[13\] is public.
 ///
 /// Angles follow `model.md` §1: elevation ψ from the horizontal, positive main rotor up;
 /// the paper's trigonometric terms are read with θ = ψ + π/2.

@@ -16,7 +16,7 @@ use crate::velocity::VelocitySource;
 pub enum Preset {
     /// The paper's DOB-SMC with the gains of §III exactly (sign law, α = ½).
     Paper,
-    /// The same with α = 1: the exponential law of reference [13], the paper's "DOB" baseline.
+    /// The same with α = 1: the exponential law of reference \[13\], the paper's "DOB" baseline.
     Dob,
     /// A classical PID per axis (filtered derivative, back-calculation anti-windup).
     Pid,

@@ -1,11 +1,13 @@
 //! The project scalar: what the controller's step path needs from a number type.
 //!
 //! The step functions of the observer, the sliding-mode law, the reference filter and the
-//! cascade are generic over [`Scalar`]. Coefficients are computed once in `f64` at construction
-//! and converted with [`Scalar::from_f64`]; the step path then only adds, multiplies, compares
-//! and takes one square root (the propeller-law inverse). It never divides by a run-time value
+//! cascade are generic over [`Scalar`]. Coefficients are computed once in `f64` at construction:
+//! those the step multiplies by become [`Scalar::Gain`]s (a fixed-point type stores them in the
+//! form it multiplies by fastest), constants it adds or compares with are converted with
+//! [`Scalar::from_f64`]. The step path then only adds, multiplies, compares and takes square
+//! roots (the propeller-law inverse, the finite-time law). It never divides by a run-time value
 //! and needs no transcendental function except [`Scalar::powf`] for a fractional sliding-mode
-//! exponent, so a fixed-point type can implement the trait.
+//! exponent other than ½, so a fixed-point type can implement the trait.
 
 use core::ops::{Add, Mul, Neg, Sub};
 

@@ -10,7 +10,7 @@ pub struct SlidingConfig {
     pub k: f64,
     /// k₁, surface slope, 1/s. Paper: 1.8 (ψ), 4 (φ).
     pub k1: f64,
-    /// α ∈ [½, 1]: ½ is the paper's sign law, 1 the exponential law of ref. [13], between a
+    /// α ∈ [½, 1]: ½ is the paper's sign law, 1 the exponential law of ref. \[13\], between a
     /// finite-time law |σ|^(2α−1) sign σ.
     pub alpha: f64,
     /// Boundary-layer width on σ, rad/s; 0 (default) means the pure law. Inside the layer the

@@ -141,7 +141,7 @@ impl Neg for I8F24 {
 impl Mul for I8F24 {
     type Output = Self;
     /// ⌊x·y + ½⌋ to the resolution (ties up, as [`Gain`] products), saturating: one 64-bit
-    /// product on a 64-bit machine, [`mul_halves`] elsewhere. The same bits either way.
+    /// product on a 64-bit machine, `mul_halves` elsewhere. The same bits either way.
     #[inline]
     fn mul(self, o: Self) -> Self {
         #[cfg(target_pointer_width = "64")]
