@@ -65,7 +65,8 @@ def main() -> int:
         f"replay_worst={max(replay)}"
     )
     if limit is not None and worst > limit:
-        print(f"firmware: target missed: worst step {worst} > {limit:g} instructions", file=sys.stderr)
+        print(f"firmware: target missed: worst step {worst} > {limit:g} instructions",
+              file=sys.stderr)
         return 1
     return 0
 

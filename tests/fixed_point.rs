@@ -68,9 +68,6 @@ impl Scalar for F64FixedGains {
     fn gain(x: f64) -> Option<f64> {
         Gain::from_f64(x).map(Gain::to_f64)
     }
-    fn gain_to_f64(g: f64) -> f64 {
-        g
-    }
     fn scale(self, g: f64) -> Self {
         Self(g * self.0)
     }

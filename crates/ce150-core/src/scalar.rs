@@ -52,8 +52,6 @@ pub trait Scalar:
     type Gain: Copy + PartialEq + core::fmt::Debug;
     /// `x` as a gain, or `None` when this type cannot hold it (floats: not finite).
     fn gain(x: f64) -> Option<Self::Gain>;
-    /// A gain's value, for analysis.
-    fn gain_to_f64(g: Self::Gain) -> f64;
     /// `g·self`.
     fn scale(self, g: Self::Gain) -> Self;
 
@@ -138,9 +136,6 @@ macro_rules! impl_float_scalar {
             fn gain(x: f64) -> Option<$t> {
                 let g = x as $t;
                 g.is_finite().then_some(g)
-            }
-            fn gain_to_f64(g: $t) -> f64 {
-                g as f64
             }
             #[inline]
             fn scale(self, g: $t) -> Self {

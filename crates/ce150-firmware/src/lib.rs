@@ -128,9 +128,6 @@ impl Scalar for F32 {
     fn gain(x: f64) -> Option<Self> {
         <f32 as Scalar>::gain(x).map(Self)
     }
-    fn gain_to_f64(g: Self) -> f64 {
-        g.0 as f64
-    }
     #[inline(always)]
     fn scale(self, g: Self) -> Self {
         Self(g.0 * self.0)

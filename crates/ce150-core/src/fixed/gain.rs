@@ -103,8 +103,8 @@ impl Gain {
         }
     }
 
-    /// The rest of [`Gain::apply_halves`] for |c| ≥ ¼, out of line: a third of the gains, and twice
-    /// the code of the small ones.
+    /// The rest of [`Gain::apply_halves`] for |c| ≥ ¼, out of line: about a third of the
+    /// controller's gains, with twice the code of the small ones' path.
     #[inline(never)]
     fn apply_large(&self, p: i32, b: i32) -> I8F24 {
         // x·m/2ᵉ + ½ = p·2^(16−e) + ((b mod 2¹⁶) + 2^(e−1))/2ᵉ, the second term in

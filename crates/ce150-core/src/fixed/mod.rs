@@ -248,10 +248,6 @@ impl Scalar for I8F24 {
         Gain::from_f64(x)
     }
 
-    fn gain_to_f64(g: Gain) -> f64 {
-        g.to_f64()
-    }
-
     /// Exactly rounded (half up) and saturated; see [`Gain`].
     #[inline(always)]
     fn scale(self, g: Gain) -> Self {
