@@ -5,6 +5,8 @@ drives them from numpy. Angles are in rad, times in s, commands in machine units
 """
 
 from ce150._native import (
+    AXES,
+    GAIN_NAMES,
     METRIC_NAMES,
     PARAMETER_NAMES,
     PRESETS,
@@ -16,6 +18,7 @@ from ce150._native import (
     __version__,
 )
 from ce150._api import (
+    CHANNELS,
     Draw,
     McapLog,
     SimulationResult,
@@ -27,6 +30,9 @@ from ce150._api import (
 from ce150.tune import TuneResult, tune
 
 __all__ = [
+    "AXES",
+    "CHANNELS",
+    "GAIN_NAMES",
     "METRIC_NAMES",
     "PARAMETER_NAMES",
     "PRESETS",

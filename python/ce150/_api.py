@@ -6,7 +6,7 @@ import json
 import os
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional, Sequence, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -17,37 +17,34 @@ ScenarioLike = Union[str, "os.PathLike[str]", Scenario]
 
 
 def _scenario(scenario: ScenarioLike) -> Scenario:
-    """A built-in name, a TOML path, or a Scenario."""
+    """A built-in name, a TOML path, or a Scenario (resolved as ``ce150-sim`` resolves it)."""
     if isinstance(scenario, Scenario):
         return scenario
     if isinstance(scenario, (str, os.PathLike)):
-        s = os.fspath(scenario)
-        if s in Scenario.builtins():
-            return Scenario.builtin(s)
-        if s.endswith(".toml") or os.path.exists(s):
-            return Scenario.load(s)
-        raise ValueError(
-            f"unknown scenario `{s}` (built-in: {', '.join(Scenario.builtins())}; "
-            "or a path to a .toml file)"
-        )
+        return Scenario.resolve(os.fspath(scenario))
     raise TypeError(
         f"scenario: expected a built-in name, a .toml path or a ce150.Scenario, "
         f"got {type(scenario).__name__}"
     )
 
 
+#: Every array of a run (one per channel of the simulator's table): name -> (unit, topic,
+#: dtype, description). The MCAP log has the same names (``t`` is its message time).
+CHANNELS: Dict[str, Tuple[str, Optional[str], str, str]] = {
+    name: (unit, topic, kind, description)
+    for name, unit, topic, kind, description in _native.CHANNELS
+}
+
+
 @dataclass
 class SimulationResult:
     """One run: the arrays (one entry per controller sample), metrics and the scenario.
 
-    Arrays: ``t`` (s); ``psi``, ``phi`` (rad) and ``psi_dot``, ``phi_dot`` (rad/s), the true
-    state; ``w1``, ``w2`` rotor speeds (MU); ``psi_measured``, ``phi_measured``; ``psi_ref``,
-    ``phi_ref`` (raw references) and ``psi_ref_smoothed``, ``phi_ref_smoothed``; ``u1``, ``u2``
-    (MU); ``saturated1``, ``saturated2``, ``fault`` (bool); ``psi_sigma``, ``phi_sigma``
-    (rad/s); ``psi_disturbance_estimate``, ``phi_disturbance_estimate`` (rad/s², τ̂_dis/a_N);
-    ``psi_velocity_estimate``, ``phi_velocity_estimate`` (rad/s); ``psi_disturbance``,
-    ``phi_disturbance`` (applied, rad/s²). Also attributes: ``result.psi`` is
-    ``result.arrays["psi"]``.
+    ``arrays`` has one array per channel of ``CHANNELS`` (name -> unit, MCAP topic, dtype,
+    description), e.g. ``t`` (s), ``elevation`` and ``azimuth`` (rad), ``u1`` and ``u2`` (MU),
+    ``u1_saturated`` (bool); they are attributes too: ``result.elevation`` is
+    ``result.arrays["elevation"]``. ``metrics[axis][name]`` for axis ``"elevation"`` or
+    ``"azimuth"`` and a name of ``METRIC_NAMES``, SI units.
     """
 
     scenario: Scenario
@@ -75,15 +72,21 @@ class SimulationResult:
 def simulate(scenario: ScenarioLike, **overrides: Any) -> SimulationResult:
     """Runs a scenario (a built-in name, a TOML path or a Scenario) with the GIL released.
 
-    ``overrides`` are those of ``Scenario.replace`` (``preset``, ``duration``, ``dt``,
-    ``substeps``, ``uncertainty``, ``plant_seed``, ``gains``, ...). The numbers are those of
-    ``ce150-sim run`` for the same scenario, bit for bit.
+    ``preset`` runs another preset than the scenario's, as ``ce150-sim run --preset`` does: with
+    that preset's published gains (the scenario's gain overrides belong to its own preset).
+    Other ``overrides`` are those of ``Scenario.replace`` (``duration``, ``dt``, ``substeps``,
+    ``uncertainty``, ``plant_seed``, ``gains``, ...). The numbers are those of ``ce150-sim run``
+    for the same scenario, bit for bit.
     """
     sc = _scenario(scenario)
+    preset = overrides.pop("preset", None)
+    if preset is not None and not isinstance(preset, str):
+        raise TypeError(f"preset: expected a str, got {type(preset).__name__}")
     if overrides:
         sc = sc.replace(**overrides)
-    arrays, metrics, table = _native.simulate(sc)
-    return SimulationResult(sc, sc.preset, arrays, metrics, table)
+    p = preset if preset is not None else sc.preset
+    arrays, metrics, table = _native.simulate(sc, preset=p)
+    return SimulationResult(sc, p, arrays, metrics, table)
 
 
 @dataclass
@@ -119,25 +122,23 @@ class SweepResult:
     def values(self, axis: str, metric: str) -> np.ndarray:
         """One metric of one axis ("elevation" or "azimuth") over the successful draws."""
         if metric not in _native.METRIC_NAMES:
-            raise ValueError(f"metric: unknown `{metric}` (metrics: {', '.join(_native.METRIC_NAMES)})")
-        if axis not in ("elevation", "azimuth"):
-            raise ValueError(f"axis: expected 'elevation' or 'azimuth', got {axis!r}")
+            raise ValueError(
+                f"metric: unknown {metric!r} (metrics: {', '.join(_native.METRIC_NAMES)})"
+            )
+        if axis not in _native.AXES:
+            raise ValueError(f"axis: expected one of {', '.join(_native.AXES)}, got {axis!r}")
         return np.array([d.metrics[axis][metric] for d in self.draws if d.metrics is not None])
 
     def distribution(self, axis: str, metric: str) -> Dict[str, float]:
         """Median, 95th percentile (nearest rank) and worst, as ``ce150-sim sweep`` prints."""
-        v = np.sort(self.values(axis, metric))
-        if v.size == 0:
-            return {"median": float("nan"), "p95": float("nan"), "worst": float("nan")}
-        rank = min(max(int(np.ceil(0.95 * v.size)), 1), v.size)
-        return {"median": float(np.median(v)), "p95": float(v[rank - 1]), "worst": float(v[-1])}
+        median, p95, worst = _native.distribution(self.values(axis, metric).tolist())
+        return {"median": median, "p95": p95, "worst": worst}
 
     def worst(self) -> Optional[Draw]:
-        """The successful draw with the largest IAE summed over both axes."""
+        """The successful draw ``ce150-sim sweep`` calls worst (largest IAE, both axes)."""
         ok = [d for d in self.draws if d.metrics is not None]
-        if not ok:
-            return None
-        return max(ok, key=lambda d: d.metrics["elevation"]["iae"] + d.metrics["azimuth"]["iae"])  # type: ignore[index]
+        i = _native.worst([d.metrics for d in ok])
+        return None if i is None else ok[i]
 
     @property
     def failures(self) -> List[Draw]:
@@ -179,15 +180,28 @@ def sweep(
     ``Client.get_executor()``, ...). Draw i depends only on (seed, i), so the numbers are the
     same either way.
     """
-    if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= 10_000_000:
-        raise ValueError(f"n must be an integer in 1..=10000000 (got {n!r})")
+    if not isinstance(n, int) or isinstance(n, bool):
+        raise TypeError(f"n: expected an int, got {type(n).__name__}")
     sc = _scenario(scenario)
     p = preset if preset is not None else sc.preset
+    # Checks n, the uncertainty and the scenario as ``ce150-sim sweep`` does, before any work.
+    _native.sweep_range(sc, n, n, uncertainty=uncertainty, seed=seed, preset=p)
     if executor is None:
         raw = _native.sweep_range(sc, 0, n, uncertainty=uncertainty, seed=seed, preset=p)
         draws = _draws(raw)
     else:
-        size = chunk_size or max(1, n // 16)
+        if chunk_size is None:
+            size = max(1, n // 16)
+        elif not isinstance(chunk_size, int) or isinstance(chunk_size, bool):
+            raise TypeError(f"chunk_size: expected an int, got {type(chunk_size).__name__}")
+        elif chunk_size < 1:
+            raise ValueError(f"chunk_size must be at least 1 (got {chunk_size})")
+        else:
+            size = chunk_size
+        if not callable(getattr(executor, "submit", None)):
+            raise TypeError(
+                f"executor: expected a concurrent.futures.Executor, got {type(executor).__name__}"
+            )
         futures = [
             executor.submit(_sweep_chunk, sc, i, min(i + size, n), uncertainty, seed, p)
             for i in range(0, n, size)
@@ -199,29 +213,55 @@ def sweep(
 @dataclass
 class McapLog:
     """An MCAP log read back: per topic, a dict of numpy arrays (``log_time`` in ns plus one
-    array per message field), and the metadata records by name."""
+    array per message field, named as the channels of ``CHANNELS``), and the metadata records
+    by name. ``log.arrays`` (or ``log["elevation"]``) has every channel by the same names
+    ``simulate`` uses, ``t`` in s."""
 
     topics: Dict[str, Dict[str, np.ndarray]]
     metadata: Dict[str, Dict[str, str]]
 
-    def __getitem__(self, topic: str) -> Dict[str, np.ndarray]:
-        return self.topics[topic]
+    @property
+    def arrays(self) -> Dict[str, np.ndarray]:
+        out: Dict[str, np.ndarray] = {}
+        for name, (_unit, topic, _kind, _description) in CHANNELS.items():
+            if topic is None:
+                first = next((t for _, t, _, _ in CHANNELS.values() if t in self.topics), None)
+                if first is not None:
+                    out[name] = self.topics[first]["log_time"].astype(np.float64) / 1e9
+            elif topic in self.topics and name in self.topics[topic]:
+                out[name] = self.topics[topic][name]
+        return out
+
+    def __getitem__(self, name: str) -> Dict[str, np.ndarray] | np.ndarray:
+        if name in self.topics:
+            return self.topics[name]
+        arrays = self.arrays
+        if name in arrays:
+            return arrays[name]
+        raise KeyError(f"{name!r} is neither a topic nor a channel of this log")
 
 
 def read_mcap(path: Union[str, "os.PathLike[str]"]) -> McapLog:
     """Reads a log written by ``ce150-sim run`` or ``SimulationResult.to_mcap`` with the
-    ``mcap`` package."""
+    ``mcap`` package. A file that is not a readable MCAP log raises ``ValueError`` naming it;
+    one that cannot be opened, ``OSError``."""
     from mcap.reader import make_reader
 
+    name = os.fspath(path)
     columns: Dict[str, Dict[str, List[Any]]] = {}
-    with open(path, "rb") as f:
-        reader = make_reader(f)
-        for _schema, channel, message in reader.iter_messages():
-            cols = columns.setdefault(channel.topic, {"log_time": []})
-            cols["log_time"].append(message.log_time)
-            for k, v in json.loads(message.data).items():
-                cols.setdefault(k, []).append(v)
-        metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+    try:
+        with open(name, "rb") as f:
+            reader = make_reader(f)
+            for _schema, channel, message in reader.iter_messages():
+                cols = columns.setdefault(channel.topic, {"log_time": []})
+                cols["log_time"].append(message.log_time)
+                for k, v in json.loads(message.data).items():
+                    cols.setdefault(k, []).append(v)
+            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+    except OSError as e:
+        raise OSError(e.errno, f"cannot read {name!r}: {e.strerror or e}") from e
+    except Exception as e:  # the mcap package's own errors: a damaged or foreign file
+        raise ValueError(f"{name!r} is not a readable MCAP log: {type(e).__name__}: {e}") from e
     topics = {
         t: {
             k: np.array(v, dtype=np.uint64 if k == "log_time" else None)

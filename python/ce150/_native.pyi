@@ -15,11 +15,26 @@ __all__ = [
     "simulate",
     "write_mcap",
     "sweep_range",
+    "distribution",
+    "worst",
+    "AXES",
+    "CHANNELS",
+    "GAINS",
+    "GAIN_NAMES",
+    "METRICS",
     "PRESETS",
     "PARAMETER_NAMES",
     "METRIC_NAMES",
     "__version__",
 ]
+AXES: List[str]
+#: (name, unit, MCAP topic or None, dtype, description), one per recorded signal.
+CHANNELS: List[Tuple[str, str, Optional[str], str, str]]
+#: (name, unit, law or None for every law, description).
+GAINS: List[Tuple[str, str, Optional[str], str]]
+GAIN_NAMES: List[str]
+#: (name, SI unit, description).
+METRICS: List[Tuple[str, str, str]]
 PRESETS: List[str]
 PARAMETER_NAMES: List[str]
 METRIC_NAMES: List[str]
@@ -82,7 +97,7 @@ class Params:
     def to_dict(self) -> Dict[str, float]: ...
     @staticmethod
     def names() -> List[str]: ...
-    def trim(self, psi: float = 0.0) -> Tuple[float, float]: ...
+    def trim(self, elevation: float = 0.0) -> Tuple[float, float]: ...
     @staticmethod
     def _from_items(items: List[Tuple[str, float]]) -> "Params": ...
     def __reduce__(self) -> Tuple[Any, Tuple[List[Tuple[str, float]]]]: ...
@@ -99,7 +114,9 @@ class Plant:
     def state(self, value: npt.NDArray[np.float64]) -> None: ...
     @property
     def params(self) -> Params: ...
-    def trim(self, psi: float = 0.0, phi: float = 0.0) -> Tuple[npt.NDArray[np.float64], Tuple[float, float]]: ...
+    def trim(
+        self, elevation: float = 0.0, azimuth: float = 0.0
+    ) -> Tuple[npt.NDArray[np.float64], Tuple[float, float]]: ...
     def run(
         self,
         u: npt.NDArray[np.float64],
@@ -126,8 +143,16 @@ class Controller:
     def __new__(
         cls, preset: str = "paper", dt: float = 1e-3, params: Optional[Params] = None, **gains: float
     ) -> "Controller": ...
-    def reset(self, psi: float = 0.0, phi: float = 0.0, u1: float = 0.0, u2: float = 0.0) -> None: ...
-    def step(self, psi: float, phi: float, psi_ref: float, phi_ref: float) -> Tuple[float, float]: ...
+    def reset(
+        self, elevation: float = 0.0, azimuth: float = 0.0, u1: float = 0.0, u2: float = 0.0
+    ) -> None: ...
+    def step(
+        self,
+        elevation: float,
+        azimuth: float,
+        elevation_reference: float,
+        azimuth_reference: float,
+    ) -> Tuple[float, float]: ...
     @property
     def preset(self) -> str: ...
     @property
@@ -151,6 +176,8 @@ class Scenario:
     def builtin(name: str) -> "Scenario": ...
     @staticmethod
     def builtins() -> List[str]: ...
+    @staticmethod
+    def resolve(name: _Path) -> "Scenario": ...
     @staticmethod
     def load(path: _Path) -> "Scenario": ...
     @staticmethod
@@ -201,3 +228,5 @@ def sweep_range(
     preset: Optional[str] = None,
     threads: int = 0,
 ) -> List[Dict[str, Any]]: ...
+def distribution(values: List[float]) -> Tuple[float, float, float]: ...
+def worst(metrics: List[_Metrics]) -> Optional[int]: ...

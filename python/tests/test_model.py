@@ -62,7 +62,7 @@ def test_params_are_model_md_section_3_and_validate():
 def test_plant_matches_a_scipy_integration_of_model_md():
     p = ce150.Params()
     plant = ce150.Plant(p)
-    x0, (u1, u2) = plant.trim(psi=0.1, phi=0.2)
+    x0, (u1, u2) = plant.trim(elevation=0.1, azimuth=0.2)
     # Inputs stepped around the trim, held over segments of 0.5 s.
     segments = [(u1 + 0.03, u2 + 0.1), (u1 - 0.03, u2 - 0.15), (u1 + 0.01, u2 + 0.05), (u1, -0.2)]
     dt, per = 1e-3, 500
@@ -113,8 +113,8 @@ def test_plant_input_errors_name_the_argument():
         plant.state = np.zeros(8)
     with pytest.raises(TypeError, match="state"):
         ce150.Plant(state="rest")
-    with pytest.raises(ValueError, match="psi must be within the stops"):
-        plant.trim(psi=1.0)
+    with pytest.raises(ValueError, match="elevation must be within the stops"):
+        plant.trim(elevation=1.0)
     s = plant.state
     assert s.dtype == np.float64 and s.shape == (9,)
 
@@ -157,23 +157,23 @@ def test_the_controller_steps_like_the_closed_loop_simulation():
         ref = sc.reference_at(k * 1e-3)
         u = ctl.step(s[0], s[2], ref[0], ref[1])
         plant.run(np.array([u]), 1e-3)
-    assert np.max(np.abs(np.array(psi) - r.psi)) < 1e-12
+    assert np.max(np.abs(np.array(psi) - r.elevation)) < 1e-12
 
 
 def test_controller_configuration_and_bad_measurements():
     for p in ce150.PRESETS:
         ce150.Controller(p)
-    with pytest.raises(ValueError, match="unknown preset `lqr`"):
+    with pytest.raises(ValueError, match="unknown preset 'lqr'"):
         ce150.Controller("lqr")
-    with pytest.raises(ValueError, match="unknown gain `psi_kq`"):
-        ce150.Controller("paper", psi_kq=1.0)
+    with pytest.raises(ValueError, match="unknown gain 'elevation_kq'"):
+        ce150.Controller("paper", elevation_kq=1.0)
     with pytest.raises(ValueError, match="k1"):
-        ce150.Controller("paper", psi_k1=-1.0)
+        ce150.Controller("paper", elevation_k1=-1.0)
     with pytest.raises(ValueError, match="`kp` is not a gain of the DOB-SMC law"):
         ce150.Controller("paper", kp=1.0)
     with pytest.raises(ValueError, match="dt"):
         ce150.Controller("paper", dt=0.5)
-    c = ce150.Controller("actuator-aware", psi_k=3.0, l1=20.0)
+    c = ce150.Controller("actuator-aware", elevation_k=3.0, l1=20.0)
     for q in [0.0, float("nan"), float("inf"), 5.0, -1e300, 0.0]:
         u1, u2 = c.step(q, 0.0, 0.1, 0.0)
         assert math.isfinite(u1) and math.isfinite(u2) and abs(u1) <= 1 and abs(u2) <= 1

@@ -25,13 +25,14 @@ def test_simulate_is_the_cli_bit_for_bit(cli, tmp_path):
     assert r.table == table
     log = ce150.read_mcap(tmp_path / "cli.mcap")
     st = log["/state"]
-    assert len(st["psi"]) == len(r.t) == 61_000
-    for ours, theirs in [("psi", "psi"), ("phi", "phi"), ("psi_dot", "psi_dot"), ("w1", "w1")]:
-        assert np.array_equal(r.arrays[ours], st[theirs]), ours
+    assert len(st["elevation"]) == len(r.t) == 61_000
+    # One vocabulary: every array simulate returns is in the log under the same name, equal.
+    assert set(log.arrays) == set(r.arrays) == set(ce150.CHANNELS)
+    for name in ce150.CHANNELS:
+        assert np.array_equal(log.arrays[name], r.arrays[name]), name
     assert np.array_equal(r.u1, log["/command"]["u1"])
-    assert np.array_equal(r.psi_measured, log["/measurement"]["psi"])
-    assert np.array_equal(r.phi_disturbance_estimate, log["/controller"]["phi_disturbance_estimate"])
-    assert log["/metrics"]["psi_iae"][0] == r.metrics["elevation"]["iae"]
+    assert np.array_equal(r.elevation_measured, log["/measurement"]["elevation_measured"])
+    assert log["/metrics"]["elevation_iae"][0] == r.metrics["elevation"]["iae"]
     assert np.array_equal(st["log_time"], np.round(r.t * 1e9).astype(np.uint64))
     # Schemas as the mcap package sees them: jsonschema, and each message has every field.
     from mcap.reader import make_reader
@@ -54,11 +55,11 @@ def test_to_mcap_round_trips_and_keeps_existing_files(tmp_path):
     log = ce150.read_mcap(path)
     assert set(log.topics) == {"/state", "/measurement", "/reference", "/command", "/controller", "/disturbance", "/metrics"}
     for topic, field, arr in [
-        ("/state", "phi_dot", r.phi_dot),
-        ("/reference", "psi_smoothed", r.psi_ref_smoothed),
-        ("/command", "saturated_2", r.saturated2),
+        ("/state", "azimuth_rate", r.azimuth_rate),
+        ("/reference", "elevation_reference_smoothed", r.elevation_reference_smoothed),
+        ("/command", "u2_saturated", r.u2_saturated),
         ("/controller", "fault", r.fault),
-        ("/disturbance", "phi", r.phi_disturbance),
+        ("/disturbance", "azimuth_disturbance", r.azimuth_disturbance),
     ]:
         assert np.array_equal(log[topic][field], arr), (topic, field)
     assert log.metadata["scenario"]["duration_s"] == "5.0"
@@ -71,7 +72,7 @@ def test_to_mcap_round_trips_and_keeps_existing_files(tmp_path):
 
 
 def test_scenarios_errors_and_pickling(tmp_path):
-    with pytest.raises(ValueError, match="unknown scenario `nope`"):
+    with pytest.raises(ValueError, match="unknown scenario 'nope'"):
         ce150.simulate("nope")
     with pytest.raises(TypeError, match="scenario: expected"):
         ce150.simulate(42)
@@ -90,7 +91,7 @@ def test_scenarios_errors_and_pickling(tmp_path):
     # Scenarios and results pickle, exactly.
     assert pickle.loads(pickle.dumps(sc)) == sc
     r2 = pickle.loads(pickle.dumps(r))
-    assert np.array_equal(r2.psi, r.psi) and r2.metrics == r.metrics
+    assert np.array_equal(r2.elevation, r.elevation) and r2.metrics == r.metrics
     p = ce150.Params(mgl=0.04)
     assert pickle.loads(pickle.dumps(p)) == p
 
@@ -185,7 +186,7 @@ def test_figures_are_written(tmp_path):
 
 def test_tune_improves_on_its_starting_point():
     sc = ce150.Scenario.builtin("nominal").replace(duration=14.0)
-    bounds = {"psi_k": (0.5, 8.0), "psi_k1": (0.5, 3.0)}
+    bounds = {"elevation_k": (0.5, 8.0), "elevation_k1": (0.5, 3.0)}
     r = ce150.tune(sc, "actuator-aware", bounds, maxiter=3, popsize=4)
     assert r.evaluations == len(r.history) > 0
     assert r.objective == min(r.history)

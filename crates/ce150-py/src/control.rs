@@ -7,6 +7,8 @@ use ce150_core::{
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use ce150_sim::AXES;
+
 use crate::arrays;
 use crate::errors;
 use crate::params::PyParams;
@@ -67,7 +69,7 @@ pub struct PyController {
     preset: Preset,
 }
 
-/// Reads `**gains`: `name` for both axes, `psi_name` / `phi_name` for one.
+/// Reads `**gains`: `name` for both axes, `elevation_name` / `azimuth_name` for one.
 pub fn gains_from(kw: Option<&Bound<'_, PyDict>>) -> PyResult<[ce150_sim::gains::Gains; 2]> {
     let mut g = [ce150_sim::gains::Gains::default(); 2];
     let Some(kw) = kw else { return Ok(g) };
@@ -76,18 +78,20 @@ pub fn gains_from(kw: Option<&Bound<'_, PyDict>>) -> PyResult<[ce150_sim::gains:
         let value: f64 = v.extract().map_err(|_| {
             pyo3::exceptions::PyTypeError::new_err(format!("{key} must be a number"))
         })?;
-        let (axes, name): (&[usize], &str) = if let Some(n) = key.strip_prefix("psi_") {
-            (&[0], n)
-        } else if let Some(n) = key.strip_prefix("phi_") {
-            (&[1], n)
-        } else {
-            (&[0, 1], key.as_str())
+        let one = AXES
+            .iter()
+            .enumerate()
+            .find_map(|(i, a)| key.strip_prefix(a).and_then(|n| n.strip_prefix('_')).map(|n| (i, n)));
+        let (axes, name): (&[usize], &str) = match one {
+            Some((0, n)) => (&[0], n),
+            Some((_, n)) => (&[1], n),
+            None => (&[0, 1], key.as_str()),
         };
         for &a in axes {
             if !g[a].set(name, value) {
                 return Err(errors::value(format!(
-                    "unknown gain `{key}` (gains: {}, each optionally prefixed psi_ or phi_)",
-                    ce150_sim::gains::GAIN_NAMES.join(", ")
+                    "unknown gain {key:?} (gains: {}, each optionally prefixed elevation_ or azimuth_)",
+                    ce150_sim::gains::names()
                 )));
             }
         }
@@ -99,7 +103,7 @@ pub fn gains_from(kw: Option<&Bound<'_, PyDict>>) -> PyResult<[ce150_sim::gains:
 pub fn preset_from(name: &str) -> PyResult<Preset> {
     Preset::from_name(name).ok_or_else(|| {
         errors::value(format!(
-            "unknown preset `{name}` (presets: {})",
+            "unknown preset {name:?} (presets: {})",
             Preset::ALL.map(|p| p.name()).join(", ")
         ))
     })
@@ -118,7 +122,7 @@ impl PyController {
         let preset = preset_from(preset)?;
         let mut cfg = ControllerConfig::preset(preset, &PyParams::or_default(params.as_deref()));
         ce150_sim::gains::apply(&mut cfg, &gains_from(gains)?)
-            .map_err(|(axis, e)| errors::value(format!("{}: {e}", ["psi", "phi"][axis])))?;
+            .map_err(|(axis, e)| errors::value(format!("{}: {e}", AXES[axis])))?;
         let ctl = Controller::new(&cfg, dt).map_err(errors::config)?;
         Ok(Self {
             ctl,
@@ -128,27 +132,38 @@ impl PyController {
         })
     }
 
-    /// Restart bumplessly at (`psi`, `phi`) (rad) with the motors at (`u1`, `u2`) (MU). Without
-    /// a reset, the first `step` starts from its measurement with the motors off.
-    #[pyo3(signature = (psi = 0.0, phi = 0.0, u1 = 0.0, u2 = 0.0))]
-    fn reset(&mut self, psi: f64, phi: f64, u1: f64, u2: f64) -> PyResult<()> {
-        for (v, n) in [(psi, "psi"), (phi, "phi"), (u1, "u1"), (u2, "u2")] {
+    /// Restart bumplessly at (`elevation`, `azimuth`) (rad) with the motors at (`u1`, `u2`)
+    /// (MU). Without a reset, the first `step` starts from its measurement with the motors off.
+    #[pyo3(signature = (elevation = 0.0, azimuth = 0.0, u1 = 0.0, u2 = 0.0))]
+    fn reset(&mut self, elevation: f64, azimuth: f64, u1: f64, u2: f64) -> PyResult<()> {
+        for (v, n) in [
+            (elevation, "elevation"),
+            (azimuth, "azimuth"),
+            (u1, "u1"),
+            (u2, "u2"),
+        ] {
             arrays::finite(v, n)?;
         }
-        self.state = Some(self.ctl.init([psi, phi], [u1, u2]));
+        self.state = Some(self.ctl.init([elevation, azimuth], [u1, u2]));
         Ok(())
     }
 
-    /// One sample: measured (`psi`, `phi`) and references (`psi_ref`, `phi_ref`), rad. Returns
-    /// the commands (u₁, u₂), MU, always finite and within ±u_max (bad measurements are
-    /// handled by the fault policy, see `.fault`).
-    fn step(&mut self, psi: f64, phi: f64, psi_ref: f64, phi_ref: f64) -> (f64, f64) {
+    /// One sample: measured (`elevation`, `azimuth`) and references (`elevation_reference`,
+    /// `azimuth_reference`), rad. Returns the commands (u₁, u₂), MU, always finite and within
+    /// ±u_max (bad measurements are handled by the fault policy, see `.fault`).
+    fn step(
+        &mut self,
+        elevation: f64,
+        azimuth: f64,
+        elevation_reference: f64,
+        azimuth_reference: f64,
+    ) -> (f64, f64) {
         let ctl = &self.ctl;
+        let q = [elevation, azimuth];
         let s = self.state.get_or_insert_with(|| {
-            let q = [psi, phi].map(|v| if v.is_finite() { v } else { 0.0 });
-            ctl.init(q, [0.0, 0.0])
+            ctl.init(q.map(|v| if v.is_finite() { v } else { 0.0 }), [0.0, 0.0])
         });
-        self.last = ctl.step(s, [psi, phi], [psi_ref, phi_ref]);
+        self.last = ctl.step(s, q, [elevation_reference, azimuth_reference]);
         (self.last.u[0], self.last.u[1])
     }
 

@@ -22,6 +22,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(run::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(run::sweep_range, m)?)?;
+    m.add_function(wrap_pyfunction!(run::distribution, m)?)?;
+    m.add_function(wrap_pyfunction!(run::worst, m)?)?;
     m.add(
         "PRESETS",
         ce150_core::Preset::ALL.map(|p| p.name()).to_vec(),
@@ -30,7 +32,38 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "PARAMETER_NAMES",
         ce150_core::Params::PHYSICAL_NAMES.to_vec(),
     )?;
-    m.add("METRIC_NAMES", ce150_sim::log::METRIC_NAMES.to_vec())?;
+    m.add("AXES", ce150_sim::AXES.to_vec())?;
+    // The tables, as (name, unit, ..., description) tuples: the Python layer and the stubs
+    // derive their names from these.
+    let channels: Vec<_> = ce150_sim::CHANNELS
+        .iter()
+        .map(|c| {
+            let kind = match c.kind {
+                ce150_sim::trace::Kind::Number => "float64",
+                ce150_sim::trace::Kind::Boolean => "bool",
+            };
+            (c.name, c.unit, c.topic, kind, c.description)
+        })
+        .collect();
+    m.add("CHANNELS", channels)?;
+    let metrics: Vec<_> = ce150_sim::metrics::METRICS
+        .iter()
+        .map(|x| (x.name, x.unit, x.description))
+        .collect();
+    m.add("METRICS", metrics)?;
+    m.add(
+        "METRIC_NAMES",
+        ce150_sim::metrics::METRICS.map(|x| x.name).to_vec(),
+    )?;
+    let gains: Vec<_> = ce150_sim::gains::GAINS
+        .iter()
+        .map(|g| (g.name, g.unit, g.law, g.description))
+        .collect();
+    m.add("GAINS", gains)?;
+    m.add(
+        "GAIN_NAMES",
+        ce150_sim::gains::GAINS.map(|g| g.name).to_vec(),
+    )?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

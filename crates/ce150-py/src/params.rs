@@ -216,10 +216,10 @@ impl PyParams {
         FIELDS.iter().map(|f| f.0).collect()
     }
 
-    /// Trim inputs (u₁, u₂) in MU that hold elevation `psi` (rad) at rest.
-    #[pyo3(signature = (psi = 0.0))]
-    fn trim(&self, psi: f64) -> (f64, f64) {
-        self.0.trim(psi)
+    /// Trim inputs (u₁, u₂) in MU that hold `elevation` (rad) at rest.
+    #[pyo3(signature = (elevation = 0.0))]
+    fn trim(&self, elevation: f64) -> (f64, f64) {
+        self.0.trim(elevation)
     }
 
     /// Rebuilds from `(name, value)` pairs (pickling).

@@ -58,16 +58,21 @@ impl PyPlant {
         PyParams(*self.plant.params())
     }
 
-    /// The state hovering at rest at (`psi`, `phi`) and the inputs (u₁, u₂) that hold it; sets
-    /// `.state` to it.
-    #[pyo3(signature = (psi = 0.0, phi = 0.0))]
-    fn trim<'py>(&mut self, py: Python<'py>, psi: f64, phi: f64) -> PyResult<Trimmed<'py>> {
+    /// The state hovering at rest at (`elevation`, `azimuth`) (rad) and the inputs (u₁, u₂)
+    /// that hold it; sets `.state` to it.
+    #[pyo3(signature = (elevation = 0.0, azimuth = 0.0))]
+    fn trim<'py>(
+        &mut self,
+        py: Python<'py>,
+        elevation: f64,
+        azimuth: f64,
+    ) -> PyResult<Trimmed<'py>> {
         let p = self.plant.params();
-        let psi = arrays::finite(psi, "psi")?;
-        let phi = arrays::finite(phi, "phi")?;
+        let psi = arrays::finite(elevation, "elevation")?;
+        let phi = arrays::finite(azimuth, "azimuth")?;
         if psi < p.psi_min || psi > p.psi_max {
             return Err(errors::value(format!(
-                "psi must be within the stops [{}, {}] rad (got {psi})",
+                "elevation must be within the stops [{}, {}] rad (got {psi})",
                 p.psi_min, p.psi_max
             )));
         }

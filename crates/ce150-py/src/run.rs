@@ -1,16 +1,18 @@
-//! Whole runs: `simulate`, `write_mcap`, `sweep_range`. Each releases the GIL and polls for
-//! Ctrl-C every 20 ms, so a KeyboardInterrupt stops the Rust work within milliseconds.
+//! Whole runs: `simulate`, `write_mcap`, `sweep_range`, each a call into `ce150-sim`'s run layer
+//! with the GIL released, polling for Ctrl-C every 20 ms so a KeyboardInterrupt stops the Rust
+//! work within milliseconds; and the sweep statistics `distribution` and `worst`.
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
 
-use ce150_core::{Params, Preset};
-use ce150_sim::log::{LogContext, LogError, METRIC_NAMES, metric_values};
-use ce150_sim::metrics::{self, AxisMetrics};
+use ce150_core::Preset;
+use ce150_sim::log::LogError;
+use ce150_sim::metrics::{self, AxisMetrics, METRICS};
 use ce150_sim::sweep::SweepConfig;
-use ce150_sim::{Scenario, Trace};
+use ce150_sim::trace::ColumnMut;
+use ce150_sim::{AXES, CHANNELS, Run, Scenario, Trace};
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyTypeError};
 use pyo3::prelude::*;
@@ -66,73 +68,33 @@ fn preset_of(sc: &Scenario, preset: Option<&str>) -> PyResult<Preset> {
     preset.map_or(Ok(sc.preset), preset_from)
 }
 
-fn metrics_dict<'py>(py: Python<'py>, m: &[AxisMetrics; 2]) -> PyResult<Bound<'py, PyDict>> {
+/// Metrics of both axes as `{"elevation": {"iae": …}, "azimuth": {…}}`, SI units.
+pub fn metrics_dict<'py>(py: Python<'py>, m: &[AxisMetrics; 2]) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
-    for (axis, am) in ["elevation", "azimuth"].iter().zip(m) {
+    for (axis, am) in AXES.iter().zip(m) {
         let d = PyDict::new(py);
-        for (n, v) in METRIC_NAMES.iter().zip(metric_values(am)) {
-            d.set_item(*n, v)?;
+        for (metric, v) in METRICS.iter().zip(am.values()) {
+            d.set_item(metric.name, v)?;
         }
         out.set_item(*axis, d)?;
     }
     Ok(out)
 }
 
-fn axis_metrics(sc: &Scenario, tr: &Trace) -> [AxisMetrics; 2] {
-    [0, 1].map(|a| metrics::axis(tr, &sc.reference[a], a, sc.dt, sc.duration))
+/// The inverse of [`metrics_dict`] for one axis: every metric must be there.
+fn axis_metrics_from(d: &Bound<'_, PyAny>) -> PyResult<AxisMetrics> {
+    let mut m = AxisMetrics::default();
+    for metric in &METRICS {
+        let v: f64 = d.get_item(metric.name)?.extract()?;
+        metrics::set(&mut m, metric, v);
+    }
+    Ok(m)
 }
 
-fn float_fields(tr: &mut Trace) -> [(&'static str, &mut Vec<f64>); 23] {
-    let [q0, q1] = &mut tr.q;
-    let [qd0, qd1] = &mut tr.qd;
-    let [w0, w1] = &mut tr.w;
-    let [m0, m1] = &mut tr.measured;
-    let [r0, r1] = &mut tr.r;
-    let [s0, s1] = &mut tr.q_ref;
-    let [u0, u1] = &mut tr.u;
-    let [g0, g1] = &mut tr.sigma;
-    let [e0, e1] = &mut tr.disturbance_estimate;
-    let [v0, v1] = &mut tr.velocity_estimate;
-    let [d0, d1] = &mut tr.disturbance;
-    [
-        ("t", &mut tr.t),
-        ("psi", q0),
-        ("phi", q1),
-        ("psi_dot", qd0),
-        ("phi_dot", qd1),
-        ("w1", w0),
-        ("w2", w1),
-        ("psi_measured", m0),
-        ("phi_measured", m1),
-        ("psi_ref", r0),
-        ("phi_ref", r1),
-        ("psi_ref_smoothed", s0),
-        ("phi_ref_smoothed", s1),
-        ("u1", u0),
-        ("u2", u1),
-        ("psi_sigma", g0),
-        ("phi_sigma", g1),
-        ("psi_disturbance_estimate", e0),
-        ("phi_disturbance_estimate", e1),
-        ("psi_velocity_estimate", v0),
-        ("phi_velocity_estimate", v1),
-        ("psi_disturbance", d0),
-        ("phi_disturbance", d1),
-    ]
-}
-
-fn bool_fields(tr: &mut Trace) -> [(&'static str, &mut Vec<bool>); 3] {
-    let [a, b] = &mut tr.saturated;
-    [
-        ("saturated1", a),
-        ("saturated2", b),
-        ("fault", &mut tr.fault),
-    ]
-}
-
-/// Runs `scenario` with `preset` (its own if None). Returns (arrays, metrics, table): a dict of
-/// float64/bool arrays (one entry per controller sample), the metrics per axis in SI units, and
-/// the Markdown table `ce150-sim run` prints.
+/// Runs `scenario` with `preset` (its own if None; another preset runs without the scenario's
+/// gain overrides). Returns (arrays, metrics, table): one array per channel (`CHANNELS`, one
+/// entry per controller sample), the metrics per axis in SI units, and the table
+/// `ce150-sim run` prints.
 #[pyfunction]
 #[pyo3(signature = (scenario, *, preset = None))]
 pub fn simulate<'py>(
@@ -142,22 +104,18 @@ pub fn simulate<'py>(
 ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>, String)> {
     let sc = scenario.0.clone();
     let p = preset_of(&sc, preset)?;
-    let (mut tr, m) = interruptible(py, |cancel| {
-        let cfg = ce150_sim::simulate::controller_config(&sc, Some(p))?;
-        let tr = ce150_sim::simulate::simulate_with(&sc, &Params::default(), &cfg, Some(cancel))?;
-        let m = axis_metrics(&sc, &tr);
-        Ok::<_, ce150_sim::SimError>((tr, m))
-    })?
-    .map_err(errors::sim)?;
+    let mut run = interruptible(py, |cancel| ce150_sim::run(&sc, Some(p), Some(cancel)))?
+        .map_err(errors::sim)?;
+    let table = run.table();
+    let metrics = metrics_dict(py, &run.metrics)?;
     let arrays = PyDict::new(py);
-    for (name, v) in float_fields(&mut tr) {
-        arrays.set_item(name, std::mem::take(v).into_pyarray(py))?;
+    for c in &CHANNELS {
+        match c.column_mut(&mut run.trace) {
+            ColumnMut::Number(v) => arrays.set_item(c.name, std::mem::take(v).into_pyarray(py))?,
+            ColumnMut::Boolean(v) => arrays.set_item(c.name, std::mem::take(v).into_pyarray(py))?,
+        }
     }
-    for (name, v) in bool_fields(&mut tr) {
-        arrays.set_item(name, std::mem::take(v).into_pyarray(py))?;
-    }
-    let table = ce150_sim::report::markdown(&ce150_sim::report::rows(p.name(), &m));
-    Ok((arrays, metrics_dict(py, &m)?, table))
+    Ok((arrays, metrics, table))
 }
 
 /// Writes the MCAP log of a run given the arrays `simulate` returned, atomically.
@@ -174,47 +132,36 @@ pub fn write_mcap(
     let sc = scenario.0.clone();
     let p = preset_of(&sc, preset)?;
     let mut tr = Trace::default();
-    let get = |name: &str| {
-        arrays.get_item(name)?.ok_or_else(|| {
+    for c in &CHANNELS {
+        let a = arrays.get_item(c.name)?.ok_or_else(|| {
             errors::value(format!(
-                "arrays: missing `{name}` (pass the dict simulate returned)"
+                "arrays: missing {:?} (pass the dict simulate returned)",
+                c.name
             ))
-        })
-    };
-    for (name, v) in float_fields(&mut tr) {
-        let a = get(name)?;
-        let a = a.cast::<PyArray1<f64>>().map_err(|_| {
-            PyTypeError::new_err(format!("arrays[{name:?}]: expected a float64 array"))
         })?;
-        *v = a.readonly().as_array().to_vec();
+        match c.column_mut(&mut tr) {
+            ColumnMut::Number(v) => {
+                let a = a.cast::<PyArray1<f64>>().map_err(|_| {
+                    PyTypeError::new_err(format!("arrays[{:?}]: expected a float64 array", c.name))
+                })?;
+                *v = a.readonly().as_array().to_vec();
+            }
+            ColumnMut::Boolean(v) => {
+                let a = a.cast::<PyArray1<bool>>().map_err(|_| {
+                    PyTypeError::new_err(format!("arrays[{:?}]: expected a bool array", c.name))
+                })?;
+                *v = a.readonly().as_array().to_vec();
+            }
+        }
     }
-    for (name, v) in bool_fields(&mut tr) {
-        let a = get(name)?;
-        let a = a.cast::<PyArray1<bool>>().map_err(|_| {
-            PyTypeError::new_err(format!("arrays[{name:?}]: expected a bool array"))
-        })?;
-        *v = a.readonly().as_array().to_vec();
-    }
-    let n = tr.t.len();
-    let mut lens: Vec<usize> = float_fields(&mut tr).iter().map(|f| f.1.len()).collect();
-    lens.extend(bool_fields(&mut tr).iter().map(|f| f.1.len()));
-    if lens.iter().any(|&l| l != n) {
-        return Err(errors::value(
-            "arrays: every array must have the same length",
-        ));
+    if let Some(name) = tr.ragged() {
+        return Err(errors::value(format!(
+            "arrays: {name:?} has another length than \"t\" (every array must have the same length)"
+        )));
     }
     let r = interruptible(py, |cancel| {
-        let nominal = Params::default();
-        let plant = sc.plant_params(&nominal);
-        let m = axis_metrics(&sc, &tr);
-        let ctx = LogContext {
-            scenario: &sc,
-            preset: p,
-            nominal: &nominal,
-            plant: &plant,
-            metrics: &m,
-        };
-        ce150_sim::log::write_log(&path, force, &tr, &ctx, Some(cancel))
+        let run = Run::from_trace(&sc, p, tr);
+        ce150_sim::log::write_log(&path, force, &sc, &run, Some(cancel))
     })?;
     r.map_err(|e| match e {
         LogError::Cancelled => PyKeyboardInterrupt::new_err("interrupted; no log written"),
@@ -240,19 +187,7 @@ pub fn sweep_range<'py>(
     preset: Option<&str>,
     threads: usize,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    if !(0.0..=0.9).contains(&uncertainty) {
-        return Err(errors::value(format!(
-            "uncertainty must be in [0, 0.9] (got {uncertainty})"
-        )));
-    }
-    if stop < start {
-        return Err(errors::value(format!(
-            "stop ({stop}) is before start ({start})"
-        )));
-    }
     let sc = scenario.0.clone();
-    sc.validate(&Params::default())
-        .map_err(|e| errors::value(e.to_string()))?;
     let cfg = SweepConfig {
         n: stop,
         uncertainty,
@@ -260,6 +195,8 @@ pub fn sweep_range<'py>(
         preset: preset.map(preset_from).transpose()?,
         threads,
     };
+    cfg.validate_range(&sc, start..stop)
+        .map_err(|e| errors::value(e.to_string()))?;
     let done = AtomicUsize::new(0);
     let draws = interruptible(py, |cancel| {
         ce150_sim::sweep::run_range(&sc, &cfg, start..stop, &done, Some(cancel))
@@ -278,4 +215,29 @@ pub fn sweep_range<'py>(
             Ok(out)
         })
         .collect()
+}
+
+/// Median, 95th percentile (nearest rank) and worst of `values`, as `ce150-sim sweep` prints
+/// them (NaN for no values).
+#[pyfunction]
+pub fn distribution(values: Vec<f64>) -> (f64, f64, f64) {
+    let mut v = values;
+    let d = ce150_sim::sweep::distribution(&mut v);
+    (d.median, d.p95, d.worst)
+}
+
+/// The position in `metrics` (each as `simulate` returns them) of the worst draw, as
+/// `ce150-sim sweep` picks it; None if empty.
+#[pyfunction]
+pub fn worst(metrics: Vec<Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    let all: Vec<[AxisMetrics; 2]> = metrics
+        .iter()
+        .map(|m| {
+            Ok([
+                axis_metrics_from(&m.get_item(AXES[0])?)?,
+                axis_metrics_from(&m.get_item(AXES[1])?)?,
+            ])
+        })
+        .collect::<PyResult<_>>()?;
+    Ok(ce150_sim::sweep::worst_index(&all))
 }

@@ -14,12 +14,11 @@ use ce150_core::{Params, Preset};
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::gains::{GAIN_NAMES, Gains};
+use crate::gains::{self, Gains};
+use crate::trace::AXES;
 use crate::scenario::{Disturbance, Initial, Program, Scenario, Segment};
-use crate::simulate::controller_config;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
-const AXES: [&str; 2] = ["elevation", "azimuth"];
 
 /// A scenario file that cannot be used, with where.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -162,17 +161,8 @@ pub fn parse(src: &str, file: &str, default_name: &str) -> Result<Scenario, File
         r.error(span, e.message().trim().replace('\n', "; "))
     })?;
     let sc = r.scenario(f, default_name)?;
-    let nominal = Params::default();
-    sc.validate(&nominal)
+    sc.validate(&Params::default())
         .map_err(|e| r.at_field(&e.field, e.to_string()))?;
-    // The core's checks of the controller, attributed to the axis table that set the gains.
-    let cfg = controller_config(&sc, None).map_err(|e| r.at_field("controller", e.to_string()))?;
-    for (axis, a) in [cfg.elevation, cfg.azimuth].iter().enumerate() {
-        a.validate(sc.dt).map_err(|e| {
-            let field = format!("controller.{}.{}", AXES[axis], e.field());
-            r.at_field(&field, format!("controller.{}: {e}", AXES[axis]))
-        })?;
-    }
     Ok(sc)
 }
 
@@ -507,7 +497,7 @@ impl Reader<'_> {
                 if !g.set(k.get_ref(), *v.get_ref()) {
                     return Err(self.error(
                         Some(k.span()),
-                        format!("unknown gain `{path}` (gains: {})", GAIN_NAMES.join(", ")),
+                        format!("unknown gain `{path}` (gains: {})", gains::names()),
                     ));
                 }
                 self.note(path, v);

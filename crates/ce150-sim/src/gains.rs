@@ -16,9 +16,9 @@ pub struct Gains {
     pub alpha: Option<f64>,
     /// Boundary layer of the saturated sign, rad/s (DOB-SMC; 0 = pure sign).
     pub boundary_layer: Option<f64>,
-    /// Observer gain l₁, 1/s (DOB-SMC).
+    /// Observer gain l₁, 1/s² (DOB-SMC).
     pub l1: Option<f64>,
-    /// Observer gain l₂, 1/s² (DOB-SMC).
+    /// Observer gain l₂, 1/s (DOB-SMC).
     pub l2: Option<f64>,
     /// Proportional gain, MU/rad (PID).
     pub kp: Option<f64>,
@@ -30,19 +30,65 @@ pub struct Gains {
     pub reference_bandwidth: Option<f64>,
 }
 
-/// Names of the fields of [`Gains`], as files and Python spell them.
-pub const GAIN_NAMES: [&str; 10] = [
-    "k",
-    "k1",
-    "alpha",
-    "boundary_layer",
-    "l1",
-    "l2",
-    "kp",
-    "ki",
-    "kd",
-    "reference_bandwidth",
+/// One gain: its name in files and Python, unit, law, and where it goes.
+#[derive(Clone, Copy, Debug)]
+pub struct Gain {
+    /// Name, as scenario files and Python spell it.
+    pub name: &'static str,
+    /// Unit.
+    pub unit: &'static str,
+    /// The law that has it (`None`: every law).
+    pub law: Option<&'static str>,
+    /// What it sets.
+    pub description: &'static str,
+    slot: fn(&mut Gains) -> &mut Option<f64>,
+    /// Writes the value into an axis's configuration; false if its law has no such gain.
+    write: fn(&mut AxisConfig, f64) -> bool,
+}
+
+const SMC: Option<&str> = Some("DOB-SMC");
+const PID: Option<&str> = Some("PID");
+
+macro_rules! gain {
+    ($name:ident, $unit:literal, $desc:literal, every, $($path:ident).+) => {
+        Gain { name: stringify!($name), unit: $unit, law: None, description: $desc,
+            slot: |g| &mut g.$name, write: |a, v| { a.$($path).+ = v; true } }
+    };
+    ($name:ident, $unit:literal, $desc:literal, $variant:ident = $law:ident, $($path:ident).+) => {
+        Gain { name: stringify!($name), unit: $unit, law: $law, description: $desc,
+            slot: |g| &mut g.$name,
+            write: |a, v| match &mut a.law {
+                LawConfig::$variant(c) => { c.$($path).+ = v; true }
+                #[allow(unreachable_patterns)]
+                _ => false,
+            } }
+    };
+}
+
+/// Every gain, in the order of [`Gains`]'s fields.
+#[rustfmt::skip]
+pub const GAINS: [Gain; 10] = [
+    gain!(k, "rad/s²", "switching gain of the reaching law", DobSmc = SMC, sliding.k),
+    gain!(k1, "1/s", "slope of the sliding surface", DobSmc = SMC, sliding.k1),
+    gain!(alpha, "", "reaching-law exponent, in [½, 1]", DobSmc = SMC, sliding.alpha),
+    gain!(boundary_layer, "rad/s", "boundary layer of the saturated sign (0 = pure sign)", DobSmc = SMC, sliding.boundary_layer),
+    gain!(l1, "1/s²", "observer gain l₁", DobSmc = SMC, observer.l1),
+    gain!(l2, "1/s", "observer gain l₂", DobSmc = SMC, observer.l2),
+    gain!(kp, "MU/rad", "proportional gain", Pid = PID, kp),
+    gain!(ki, "MU/(rad·s)", "integral gain", Pid = PID, ki),
+    gain!(kd, "MU·s/rad", "derivative gain", Pid = PID, kd),
+    gain!(reference_bandwidth, "rad/s", "bandwidth of the reference smoothing", every, reference.bandwidth),
 ];
+
+/// The gain named `name`.
+pub fn gain(name: &str) -> Option<&'static Gain> {
+    GAINS.iter().find(|g| g.name == name)
+}
+
+/// The gains' names, comma-separated (for messages).
+pub fn names() -> String {
+    GAINS.map(|g| g.name).join(", ")
+}
 
 /// A gain that does not exist in the axis's law.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -60,23 +106,12 @@ impl std::fmt::Display for NotInLaw {
 }
 
 impl Gains {
-    /// Sets gain `name` (one of [`GAIN_NAMES`]); false if there is no such gain.
+    /// Sets gain `name` (one of [`GAINS`]); false if there is no such gain.
     pub fn set(&mut self, name: &str, value: f64) -> bool {
-        let slot = match name {
-            "k" => &mut self.k,
-            "k1" => &mut self.k1,
-            "alpha" => &mut self.alpha,
-            "boundary_layer" => &mut self.boundary_layer,
-            "l1" => &mut self.l1,
-            "l2" => &mut self.l2,
-            "kp" => &mut self.kp,
-            "ki" => &mut self.ki,
-            "kd" => &mut self.kd,
-            "reference_bandwidth" => &mut self.reference_bandwidth,
-            _ => return false,
-        };
-        *slot = Some(value);
-        true
+        gain(name).is_some_and(|g| {
+            *(g.slot)(self) = Some(value);
+            true
+        })
     }
 
     /// True if nothing is overridden.
@@ -84,53 +119,24 @@ impl Gains {
         *self == Self::default()
     }
 
-    /// Writes the overrides into `axis`.
+    /// Writes the overrides into `axis`; the first one its law does not have is an error.
     pub fn apply(&self, axis: &mut AxisConfig) -> Result<(), NotInLaw> {
-        if let Some(b) = self.reference_bandwidth {
-            axis.reference.bandwidth = b;
-        }
-        match &mut axis.law {
-            LawConfig::DobSmc(c) => {
-                let pid = [("kp", self.kp), ("ki", self.ki), ("kd", self.kd)];
-                if let Some((gain, _)) = pid.iter().find(|g| g.1.is_some()) {
-                    return Err(NotInLaw {
-                        gain,
-                        law: "DOB-SMC",
-                    });
-                }
-                let s = &mut c.sliding;
-                set(&mut s.k, self.k);
-                set(&mut s.k1, self.k1);
-                set(&mut s.alpha, self.alpha);
-                set(&mut s.boundary_layer, self.boundary_layer);
-                set(&mut c.observer.l1, self.l1);
-                set(&mut c.observer.l2, self.l2);
-                Ok(())
-            }
-            LawConfig::Pid(c) => {
-                let smc = [
-                    ("k", self.k),
-                    ("k1", self.k1),
-                    ("alpha", self.alpha),
-                    ("boundary_layer", self.boundary_layer),
-                    ("l1", self.l1),
-                    ("l2", self.l2),
-                ];
-                if let Some((gain, _)) = smc.iter().find(|g| g.1.is_some()) {
-                    return Err(NotInLaw { gain, law: "PID" });
-                }
-                set(&mut c.kp, self.kp);
-                set(&mut c.ki, self.ki);
-                set(&mut c.kd, self.kd);
-                Ok(())
+        let law = match axis.law {
+            LawConfig::DobSmc(_) => "DOB-SMC",
+            LawConfig::Pid(_) => "PID",
+        };
+        let mut g = *self;
+        for gain in &GAINS {
+            if let Some(v) = *(gain.slot)(&mut g)
+                && !(gain.write)(axis, v)
+            {
+                return Err(NotInLaw {
+                    gain: gain.name,
+                    law,
+                });
             }
         }
-    }
-}
-
-fn set(slot: &mut f64, v: Option<f64>) {
-    if let Some(v) = v {
-        *slot = v;
+        Ok(())
     }
 }
 

@@ -12,11 +12,15 @@ pub mod metrics;
 pub mod output;
 pub mod report;
 pub mod rng;
+pub mod run;
 pub mod scenario;
 pub mod simulate;
 pub mod sweep;
+pub mod trace;
 pub mod validate;
 
 pub use builtin::builtin;
+pub use run::{ResolveError, Run, compare, resolve, run};
 pub use scenario::Scenario;
-pub use simulate::{SimError, Trace, simulate};
+pub use simulate::{SimError, simulate};
+pub use trace::{AXES, CHANNELS, Trace};

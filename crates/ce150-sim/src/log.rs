@@ -8,156 +8,47 @@ use std::io::{Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use ce150_core::{Params, Preset};
+use ce150_core::Params;
 
-use crate::metrics::AxisMetrics;
+use crate::metrics::{METRICS, Metric};
 use crate::output::{AtomicFile, OutputError};
+use crate::run::Run;
 use crate::scenario::Scenario;
-use crate::simulate::Trace;
-
-/// What a field of a topic holds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
-    /// A JSON number.
-    Number,
-    /// A JSON boolean.
-    Boolean,
-}
-
-/// One topic of the log: its name and its fields (name, kind, description with unit).
-#[derive(Clone, Copy, Debug)]
-pub struct Topic {
-    /// Topic name.
-    pub name: &'static str,
-    /// Fields in message order.
-    pub fields: &'static [(&'static str, Kind, &'static str)],
-}
-
-use Kind::{Boolean as B, Number as N};
-
-/// Every per-sample topic, in the order they are written each sample.
-pub const TOPICS: [Topic; 6] = [
-    Topic {
-        name: "/state",
-        fields: &[
-            ("psi", N, "elevation ψ, rad"),
-            ("psi_dot", N, "elevation rate, rad/s"),
-            ("phi", N, "azimuth φ, rad"),
-            ("phi_dot", N, "azimuth rate, rad/s"),
-            ("w1", N, "main rotor speed ω₁, MU"),
-            ("w2", N, "tail rotor speed ω₂, MU"),
-        ],
-    },
-    Topic {
-        name: "/measurement",
-        fields: &[
-            ("psi", N, "measured elevation, rad"),
-            ("phi", N, "measured azimuth, rad"),
-        ],
-    },
-    Topic {
-        name: "/reference",
-        fields: &[
-            ("psi", N, "raw elevation reference, rad"),
-            ("phi", N, "raw azimuth reference, rad"),
-            ("psi_smoothed", N, "smoothed elevation reference, rad"),
-            ("phi_smoothed", N, "smoothed azimuth reference, rad"),
-        ],
-    },
-    Topic {
-        name: "/command",
-        fields: &[
-            ("u1", N, "main motor command, MU"),
-            ("u2", N, "tail motor command, MU"),
-            (
-                "torque_main",
-                N,
-                "main propeller torque at ω₁ (plant's law), N·m",
-            ),
-            (
-                "torque_tail",
-                N,
-                "tail propeller torque at ω₂ (plant's law), N·m",
-            ),
-            ("saturated_1", B, "u1 limited"),
-            ("saturated_2", B, "u2 limited"),
-        ],
-    },
-    Topic {
-        name: "/controller",
-        fields: &[
-            ("psi_sigma", N, "elevation sliding variable σ, rad/s"),
-            ("psi_disturbance_estimate", N, "elevation τ̂_dis/a_N, rad/s²"),
-            ("psi_velocity_estimate", N, "elevation velocity used, rad/s"),
-            ("phi_sigma", N, "azimuth sliding variable σ, rad/s"),
-            ("phi_disturbance_estimate", N, "azimuth τ̂_dis/a_N, rad/s²"),
-            ("phi_velocity_estimate", N, "azimuth velocity used, rad/s"),
-            ("fault", B, "measurement rejected by the fault policy"),
-        ],
-    },
-    Topic {
-        name: "/disturbance",
-        fields: &[
-            ("psi", N, "disturbance applied to the elevation, rad/s²"),
-            ("phi", N, "disturbance applied to the azimuth, rad/s²"),
-        ],
-    },
-];
+use crate::trace::{AXES, Channel, Kind, Trace};
 
 /// The topic written once, after the last sample.
 pub const METRICS_TOPIC: &str = "/metrics";
 
-/// Names of the metrics, as in the `/metrics` message and the `metrics` metadata record
-/// (each prefixed `psi_` or `phi_`); SI units (rad, s, MU).
-pub const METRIC_NAMES: [&str; 10] = [
-    "iae",
-    "ise",
-    "itae",
-    "overshoot_percent",
-    "settling_time",
-    "sse_mean",
-    "sse_max",
-    "total_variation",
-    "chatter_rms",
-    "saturated_time",
-];
-
-/// The values of [`METRIC_NAMES`] of one axis.
-pub fn metric_values(m: &AxisMetrics) -> [f64; 10] {
-    [
-        m.iae,
-        m.ise,
-        m.itae,
-        m.overshoot,
-        m.settling,
-        m.sse_mean,
-        m.sse_max,
-        m.total_variation,
-        m.chatter_rms,
-        m.saturated_time,
-    ]
+/// The key of metric `m` of axis `axis` in the `/metrics` message, the `metrics` metadata record
+/// and sweep CSV files: `elevation_iae`, ...
+pub fn metric_key(axis: &str, m: &Metric) -> String {
+    format!("{axis}_{}", m.name)
 }
 
-/// The jsonschema of a topic.
-pub fn schema(t: &Topic) -> String {
-    let props: serde_json::Map<String, serde_json::Value> = t
-        .fields
+/// The jsonschema of a topic's channels.
+pub fn schema(topic: &str, channels: &[&Channel]) -> String {
+    let props: serde_json::Map<String, serde_json::Value> = channels
         .iter()
-        .map(|(n, k, d)| {
-            let ty = match k {
+        .map(|c| {
+            let ty = match c.kind {
                 Kind::Number => "number",
                 Kind::Boolean => "boolean",
             };
+            let description = if c.unit.is_empty() {
+                c.description.to_string()
+            } else {
+                format!("{}, {}", c.description, c.unit)
+            };
             (
-                n.to_string(),
-                serde_json::json!({ "type": ty, "description": d }),
+                c.name.to_string(),
+                serde_json::json!({ "type": ty, "description": description }),
             )
         })
         .collect();
-    let required: Vec<&str> = t.fields.iter().map(|f| f.0).collect();
+    let required: Vec<&str> = channels.iter().map(|c| c.name).collect();
     serde_json::json!({
         "type": "object",
-        "title": t.name.trim_start_matches('/'),
+        "title": topic.trim_start_matches('/'),
         "properties": props,
         "required": required,
     })
@@ -166,11 +57,11 @@ pub fn schema(t: &Topic) -> String {
 
 fn metrics_schema() -> String {
     let mut props = serde_json::Map::new();
-    for axis in ["psi", "phi"] {
-        for n in METRIC_NAMES {
+    for axis in AXES {
+        for m in &METRICS {
             props.insert(
-                format!("{axis}_{n}"),
-                serde_json::json!({ "type": "number" }),
+                metric_key(axis, m),
+                serde_json::json!({ "type": "number", "description": format!("{}, {}", m.description, m.unit) }),
             );
         }
     }
@@ -182,14 +73,12 @@ fn metrics_schema() -> String {
 pub struct LogContext<'a> {
     /// The scenario run.
     pub scenario: &'a Scenario,
-    /// The preset run.
-    pub preset: Preset,
+    /// The run: preset, trace, metrics.
+    pub run: &'a Run,
     /// The controller's nominal parameters.
     pub nominal: &'a Params,
     /// The plant's parameters.
     pub plant: &'a Params,
-    /// Metrics (elevation, azimuth).
-    pub metrics: &'a [AxisMetrics; 2],
 }
 
 /// Why a log was not written.
@@ -233,55 +122,21 @@ fn fmt_num(s: &mut String, v: f64) {
     }
 }
 
-fn message(s: &mut String, t: &Topic, values: &[f64]) {
+fn message(s: &mut String, tr: &Trace, channels: &[&Channel], k: usize) {
     s.clear();
     s.push('{');
-    for (i, ((name, kind, _), v)) in t.fields.iter().zip(values).enumerate() {
+    for (i, c) in channels.iter().enumerate() {
         if i > 0 {
             s.push(',');
         }
-        let _ = write!(s, "\"{name}\":");
-        match kind {
-            Kind::Number => fmt_num(s, *v),
-            Kind::Boolean => s.push_str(if *v != 0.0 { "true" } else { "false" }),
+        let _ = write!(s, "\"{}\":", c.name);
+        let v = c.value(tr, k);
+        match c.kind {
+            Kind::Number => fmt_num(s, v),
+            Kind::Boolean => s.push_str(if v != 0.0 { "true" } else { "false" }),
         }
     }
     s.push('}');
-}
-
-/// The values of topic `i` at sample `k`.
-fn values(tr: &Trace, ctx: &LogContext<'_>, topic: usize, k: usize) -> Vec<f64> {
-    let b = |x: bool| if x { 1.0 } else { 0.0 };
-    match topic {
-        0 => vec![
-            tr.q[0][k],
-            tr.qd[0][k],
-            tr.q[1][k],
-            tr.qd[1][k],
-            tr.w[0][k],
-            tr.w[1][k],
-        ],
-        1 => vec![tr.measured[0][k], tr.measured[1][k]],
-        2 => vec![tr.r[0][k], tr.r[1][k], tr.q_ref[0][k], tr.q_ref[1][k]],
-        3 => vec![
-            tr.u[0][k],
-            tr.u[1][k],
-            ctx.plant.main_propeller().torque(tr.w[0][k]),
-            ctx.plant.tail_propeller().torque(tr.w[1][k]),
-            b(tr.saturated[0][k]),
-            b(tr.saturated[1][k]),
-        ],
-        4 => vec![
-            tr.sigma[0][k],
-            tr.disturbance_estimate[0][k],
-            tr.velocity_estimate[0][k],
-            tr.sigma[1][k],
-            tr.disturbance_estimate[1][k],
-            tr.velocity_estimate[1][k],
-            b(tr.fault[k]),
-        ],
-        _ => vec![tr.disturbance[0][k], tr.disturbance[1][k]],
-    }
 }
 
 fn params_map(p: &Params) -> BTreeMap<String, String> {
@@ -312,10 +167,9 @@ pub enum Interrupted {
     Cancelled,
 }
 
-/// Writes `trace` as MCAP into `w`; `cancel` is checked every 1000 samples.
+/// Writes the run of `ctx` as MCAP into `w`; `cancel` is checked every 1000 samples.
 pub fn write_mcap<W: Write + Seek>(
     w: W,
-    tr: &Trace,
     ctx: &LogContext<'_>,
     cancel: Option<&AtomicBool>,
 ) -> Result<(), Interrupted> {
@@ -326,10 +180,11 @@ pub fn write_mcap<W: Write + Seek>(
         .create(w)
         .map_err(Interrupted::Mcap)?;
     let sc = ctx.scenario;
+    let tr = &ctx.run.trace;
     let scenario_meta: BTreeMap<String, String> = [
         ("name", sc.name.clone()),
         ("description", sc.description.clone()),
-        ("preset", ctx.preset.name().to_string()),
+        ("preset", ctx.run.preset.name().to_string()),
         ("duration_s", format!("{:?}", sc.duration)),
         ("dt_s", format!("{:?}", sc.dt)),
         ("substeps", sc.substeps.to_string()),
@@ -355,17 +210,18 @@ pub fn write_mcap<W: Write + Seek>(
         .map_err(Interrupted::Mcap)?;
     }
     let none = BTreeMap::new();
-    let mut channels = Vec::with_capacity(TOPICS.len());
-    for t in &TOPICS {
+    let topics = crate::trace::topics();
+    let mut ids = Vec::with_capacity(topics.len());
+    for (name, channels) in &topics {
         let sid = out
             .add_schema(
-                t.name.trim_start_matches('/'),
+                name.trim_start_matches('/'),
                 "jsonschema",
-                schema(t).as_bytes(),
+                schema(name, channels).as_bytes(),
             )
             .map_err(Interrupted::Mcap)?;
-        channels.push(
-            out.add_channel(sid, t.name, "json", &none)
+        ids.push(
+            out.add_channel(sid, name, "json", &none)
                 .map_err(Interrupted::Mcap)?,
         );
     }
@@ -383,11 +239,11 @@ pub fn write_mcap<W: Write + Seek>(
         }
         let ns = (tr.t[k] * 1e9).round() as u64;
         last_ns = ns;
-        for (i, t) in TOPICS.iter().enumerate() {
-            message(&mut buf, t, &values(tr, ctx, i, k));
+        for ((_, channels), &id) in topics.iter().zip(&ids) {
+            message(&mut buf, tr, channels, k);
             out.write_to_known_channel(
                 &mcap::records::MessageHeader {
-                    channel_id: channels[i],
+                    channel_id: id,
                     sequence: k as u32,
                     log_time: ns,
                     publish_time: ns,
@@ -399,10 +255,10 @@ pub fn write_mcap<W: Write + Seek>(
     }
     let mut flat = BTreeMap::new();
     let mut json = serde_json::Map::new();
-    for (axis, m) in ["psi", "phi"].iter().zip(ctx.metrics) {
-        for (n, v) in METRIC_NAMES.iter().zip(metric_values(m)) {
-            flat.insert(format!("{axis}_{n}"), format!("{v:?}"));
-            json.insert(format!("{axis}_{n}"), serde_json::json!(v));
+    for (axis, am) in AXES.iter().zip(&ctx.run.metrics) {
+        for (m, v) in METRICS.iter().zip(am.values()) {
+            flat.insert(metric_key(axis, m), format!("{v:?}"));
+            json.insert(metric_key(axis, m), serde_json::json!(v));
         }
     }
     out.write_to_known_channel(
@@ -428,24 +284,33 @@ pub fn write_mcap<W: Write + Seek>(
 pub fn write_log(
     path: &Path,
     force: bool,
-    tr: &Trace,
-    ctx: &LogContext<'_>,
+    sc: &Scenario,
+    run: &Run,
     cancel: Option<&AtomicBool>,
 ) -> Result<PathBuf, LogError> {
     let f = AtomicFile::create(path, force).map_err(LogError::Output)?;
-    write_log_to(f, tr, ctx, cancel)
+    write_log_to(f, sc, run, cancel)
 }
 
-/// Writes the log into `f`, opened beforehand (so an unwritable target fails before the run),
-/// and moves it into place.
+/// Writes the log of a run of `sc` into `f`, opened beforehand (so an unwritable target fails
+/// before the run), and moves it into place. The controller's nominal parameters are the
+/// published ones; the plant's are the scenario's.
 pub fn write_log_to(
     mut f: AtomicFile,
-    tr: &Trace,
-    ctx: &LogContext<'_>,
+    sc: &Scenario,
+    run: &Run,
     cancel: Option<&AtomicBool>,
 ) -> Result<PathBuf, LogError> {
     let path = f.target().to_path_buf();
-    match write_mcap(f.writer(), tr, ctx, cancel) {
+    let nominal = Params::default();
+    let plant = sc.plant_params(&nominal);
+    let ctx = LogContext {
+        scenario: sc,
+        run,
+        nominal: &nominal,
+        plant: &plant,
+    };
+    match write_mcap(f.writer(), &ctx, cancel) {
         Ok(()) => f.commit().map_err(LogError::Output),
         Err(Interrupted::Mcap(e)) => Err(LogError::Mcap(path, e)),
         Err(Interrupted::Cancelled) => Err(LogError::Cancelled),

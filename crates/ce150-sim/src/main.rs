@@ -8,9 +8,10 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use ce150_core::{Params, Preset};
-use ce150_sim::log::{LogContext, LogError};
+use ce150_sim::log::LogError;
+use ce150_sim::metrics::METRICS;
 use ce150_sim::sweep::{SweepConfig, SweepResult};
-use ce150_sim::{Scenario, SimError, metrics, output, report};
+use ce150_sim::{AXES, Run, Scenario, SimError, output, report};
 
 const USAGE: &str = "usage:
   ce150-sim list
@@ -25,6 +26,9 @@ const USAGE: &str = "usage:
       Monte Carlo over uniform ±F parameter draws (default N = 100, F = 0.3, S = 0)
 SCENARIO is a built-in name or a path to a .toml scenario file (see scenarios/example.toml).
 presets: paper, dob, pid, actuator-aware";
+
+/// Appended to a usage error: one line, the usage itself is `--help`'s.
+const SEE_HELP: &str = " (see ce150-sim --help)";
 
 /// Set by SIGINT/SIGTERM; every long loop checks it.
 static CANCEL: AtomicBool = AtomicBool::new(false);
@@ -63,12 +67,12 @@ fn main() -> ExitCode {
 fn run(args: &[String]) -> Result<(), Failure> {
     let (cmd, rest) = match args.split_first() {
         Some((c, r)) => (c.as_str(), r),
-        None => return Err(Usage(format!("missing command\n{USAGE}"))),
+        None => return Err(Usage(format!("missing command{SEE_HELP}"))),
     };
     match cmd {
         "list" => {
             if let Some(a) = rest.first() {
-                return Err(Usage(format!("unexpected argument `{a}`")));
+                return Err(Usage(format!("unexpected argument {a:?}{SEE_HELP}")));
             }
             for name in ce150_sim::builtin::NAMES {
                 let sc = ce150_sim::builtin(name).expect("listed scenarios exist");
@@ -98,7 +102,7 @@ fn run(args: &[String]) -> Result<(), Failure> {
             println!("{USAGE}");
             Ok(())
         }
-        other => Err(Usage(format!("unknown command `{other}`\n{USAGE}"))),
+        other => Err(Usage(format!("unknown command {other:?}{SEE_HELP}"))),
     }
 }
 
@@ -121,20 +125,20 @@ impl Opts {
             if with_value.contains(&a.as_str()) {
                 let v = it
                     .next()
-                    .ok_or_else(|| Usage(format!("{a} needs a value")))?;
+                    .ok_or_else(|| Usage(format!("{a} needs a value{SEE_HELP}")))?;
                 o.values.push((a.clone(), v.clone()));
             } else if flags.contains(&a.as_str()) {
                 o.flags.push(a.clone());
             } else if a.starts_with('-') {
-                return Err(Usage(format!("unexpected option `{a}`\n{USAGE}")));
+                return Err(Usage(format!("unexpected option {a:?}{SEE_HELP}")));
             } else if o.scenario.is_empty() {
                 o.scenario = a.clone();
             } else {
-                return Err(Usage(format!("unexpected argument `{a}`\n{USAGE}")));
+                return Err(Usage(format!("unexpected argument {a:?}{SEE_HELP}")));
             }
         }
         if o.scenario.is_empty() {
-            return Err(Usage(format!("missing scenario\n{USAGE}")));
+            return Err(Usage(format!("missing scenario{SEE_HELP}")));
         }
         Ok(o)
     }
@@ -161,29 +165,25 @@ impl Opts {
             None => Ok(default),
             Some(v) => v
                 .parse()
-                .map_err(|_| Usage(format!("{name} needs {what} (got `{v}`)"))),
+                .map_err(|_| Usage(format!("{name} needs {what} (got {v:?})"))),
         }
     }
 
     fn preset(&self) -> Result<Option<Preset>, Failure> {
         self.value("--preset")
-            .map(|n| Preset::from_name(n).ok_or_else(|| Usage(format!("unknown preset `{n}`"))))
+            .map(|n| {
+                Preset::from_name(n).ok_or_else(|| {
+                    Usage(format!(
+                        "unknown preset {n:?} (presets: {})",
+                        Preset::ALL.map(|p| p.name()).join(", ")
+                    ))
+                })
+            })
             .transpose()
     }
 
     fn scenario(&self) -> Result<Scenario, Failure> {
-        let s = &self.scenario;
-        if let Some(sc) = ce150_sim::builtin(s) {
-            return Ok(sc);
-        }
-        let p = Path::new(s);
-        if s.ends_with(".toml") || p.exists() || s.contains(std::path::MAIN_SEPARATOR) {
-            return ce150_sim::file::load(p).map_err(|e| Usage(e.to_string()));
-        }
-        Err(Usage(format!(
-            "unknown scenario `{s}` (built-in: {}; or a path to a .toml file)",
-            ce150_sim::builtin::NAMES.join(", ")
-        )))
+        ce150_sim::resolve(&self.scenario).map_err(|e| Usage(e.to_string()))
     }
 }
 
@@ -194,15 +194,8 @@ fn sim_failure(e: SimError) -> Failure {
     }
 }
 
-fn run_metrics(
-    sc: &Scenario,
-    preset: Option<Preset>,
-) -> Result<(ce150_sim::Trace, [metrics::AxisMetrics; 2]), Failure> {
-    let cfg = ce150_sim::simulate::controller_config(sc, preset).map_err(sim_failure)?;
-    let tr = ce150_sim::simulate::simulate_with(sc, &Params::default(), &cfg, Some(&CANCEL))
-        .map_err(sim_failure)?;
-    let m = [0, 1].map(|a| metrics::axis(&tr, &sc.reference[a], a, sc.dt, sc.duration));
-    Ok((tr, m))
+fn run_scenario(sc: &Scenario, preset: Option<Preset>) -> Result<Run, Failure> {
+    ce150_sim::run(sc, preset, Some(&CANCEL)).map_err(sim_failure)
 }
 
 /// Fails if `path` exists and `force` is not given, before any work is done.
@@ -244,21 +237,12 @@ fn cmd_run(o: &Opts) -> Result<(), Failure> {
         .map(|p| output::AtomicFile::create(p, force))
         .transpose()
         .map_err(|e| Runtime(e.to_string()))?;
-    let (tr, m) = run_metrics(&sc, Some(preset))?;
+    let run = run_scenario(&sc, Some(preset))?;
     println!("scenario {}: {}", sc.name, sc.description);
-    print!("{}", report::markdown(&report::rows(preset.name(), &m)));
+    print!("{}", run.table());
     if let Some(file) = file {
-        let nominal = Params::default();
-        let plant = sc.plant_params(&nominal);
-        let ctx = LogContext {
-            scenario: &sc,
-            preset,
-            nominal: &nominal,
-            plant: &plant,
-            metrics: &m,
-        };
-        match ce150_sim::log::write_log_to(file, &tr, &ctx, Some(&CANCEL)) {
-            Ok(p) => println!("log: {} ({} samples)", p.display(), tr.len()),
+        match ce150_sim::log::write_log_to(file, &sc, &run, Some(&CANCEL)) {
+            Ok(p) => println!("log: {} ({} samples)", p.display(), run.trace.len()),
             Err(LogError::Cancelled) => {
                 return Err(Cancelled("interrupted; no log written".into()));
             }
@@ -274,14 +258,11 @@ fn cmd_compare(o: &Opts) -> Result<(), Failure> {
     for f in ["--csv", "--md"] {
         refuse_existing(o.value(f).map(Path::new), force)?;
     }
-    let mut rows = Vec::new();
-    for p in Preset::ALL {
-        let (_, m) = run_metrics(&sc, Some(p)).map_err(|e| match e {
-            Usage(msg) => Usage(format!("preset `{}`: {msg}", p.name())),
-            e => e,
-        })?;
-        rows.extend(report::rows(p.name(), &m));
-    }
+    let runs = ce150_sim::compare(&sc, Some(&CANCEL)).map_err(|(p, e)| match sim_failure(e) {
+        Usage(msg) => Usage(format!("preset {:?}: {msg}", p.name())),
+        e => e,
+    })?;
+    let rows: Vec<report::Row> = runs.iter().flat_map(Run::rows).collect();
     let md = report::markdown(&rows);
     println!("scenario {}: {}", sc.name, sc.description);
     print!("{md}");
@@ -310,24 +291,15 @@ fn cmd_sweep(o: &Opts) -> Result<(), Failure> {
         preset: o.preset()?,
         threads: o.parsed("--threads", 0usize, "a count")?,
     };
-    if cfg.n == 0 || cfg.n > ce150_sim::sweep::MAX_DRAWS {
-        return Err(Usage(format!(
-            "-n must be in 1..={} (got {})",
-            ce150_sim::sweep::MAX_DRAWS,
-            cfg.n
-        )));
-    }
-    if !(0.0..=0.9).contains(&cfg.uncertainty) {
-        return Err(Usage(format!(
-            "--uncertainty must be in [0, 0.9] (got {})",
-            cfg.uncertainty
-        )));
-    }
+    cfg.validate(&sc).map_err(|e| {
+        Usage(match e {
+            ce150_sim::sweep::SweepError::Draws(_) => format!("-n: {e}"),
+            ce150_sim::sweep::SweepError::Uncertainty(_) => format!("--uncertainty: {e}"),
+            e => e.to_string(),
+        })
+    })?;
     let force = o.flag("--force");
     refuse_existing(o.value("--csv").map(Path::new), force)?;
-    // The scenario itself must be runnable before hundreds of copies are.
-    sc.validate(&Params::default())
-        .map_err(|e| Usage(e.to_string()))?;
     let done = AtomicUsize::new(0);
     let start = Instant::now();
     let finished = AtomicBool::new(false);
@@ -408,7 +380,7 @@ fn print_sweep(r: &SweepResult) {
     if let Some(w) = r.worst() {
         let m = w.outcome.as_ref().expect("worst is a success");
         println!(
-            "worst draw (largest IAE ψ + φ): {} (seed {}), IAE {:.3} + {:.3} °s; its deviations:",
+            "worst draw (largest IAE elevation + azimuth): {} (seed {}), IAE {:.3} + {:.3} °s; its deviations:",
             w.index,
             w.seed,
             m[0].iae.to_degrees(),
@@ -428,12 +400,8 @@ fn print_sweep(r: &SweepResult) {
 fn sweep_csv(r: &SweepResult) -> String {
     let mut header = vec!["draw".to_string(), "seed".into(), "status".into()];
     header.extend(Params::PHYSICAL_NAMES.iter().map(|n| format!("rel_{n}")));
-    for axis in ["psi", "phi"] {
-        header.extend(
-            ce150_sim::log::METRIC_NAMES
-                .iter()
-                .map(|n| format!("{axis}_{n}")),
-        );
+    for axis in AXES {
+        header.extend(METRICS.iter().map(|m| ce150_sim::log::metric_key(axis, m)));
     }
     let mut out = header.join(",");
     out.push('\n');
@@ -447,14 +415,10 @@ fn sweep_csv(r: &SweepResult) -> String {
         match &d.outcome {
             Ok(m) => {
                 for a in m {
-                    cells.extend(
-                        ce150_sim::log::metric_values(a)
-                            .iter()
-                            .map(|v| format!("{v:?}")),
-                    );
+                    cells.extend(a.values().iter().map(|v| format!("{v:?}")));
                 }
             }
-            Err(_) => cells.extend(std::iter::repeat_n(String::new(), 20)),
+            Err(_) => cells.extend(std::iter::repeat_n(String::new(), AXES.len() * METRICS.len())),
         }
         out.push_str(&cells.join(","));
         out.push('\n');

@@ -1,7 +1,7 @@
 //! Tracking and control-effort metrics of a trace, per axis.
 
-use crate::scenario::Program;
-use crate::simulate::Trace;
+use crate::scenario::{Program, Scenario};
+use crate::trace::Trace;
 
 /// Seconds at the end of each step over which the steady-state error is taken.
 pub const STEADY_WINDOW: f64 = 2.0;
@@ -31,6 +31,73 @@ pub struct AxisMetrics {
     pub chatter_rms: f64,
     /// Time the command spent saturated, s.
     pub saturated_time: f64,
+}
+
+/// Degrees to radians, for the displayed units.
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// One metric: how logs, tables, CSV files and Python name, scale and print it.
+#[derive(Clone, Copy, Debug)]
+pub struct Metric {
+    /// Name in logs, CSV files and Python (each prefixed by the axis where axes share a record).
+    pub name: &'static str,
+    /// SI unit of the value as stored.
+    pub unit: &'static str,
+    /// Column heading of the printed tables, with the displayed unit.
+    pub label: &'static str,
+    /// The stored value divided by this is the displayed one.
+    pub scale: f64,
+    /// Decimals in the printed run tables.
+    pub decimals: usize,
+    /// What it measures.
+    pub description: &'static str,
+    /// The value in an [`AxisMetrics`].
+    pub get: fn(&AxisMetrics) -> f64,
+    set: fn(&mut AxisMetrics, f64),
+}
+
+/// Sets metric `metric` of `m` to `v` (to rebuild metrics from a record that names them).
+pub fn set(m: &mut AxisMetrics, metric: &Metric, v: f64) {
+    (metric.set)(m, v);
+}
+
+macro_rules! metric {
+    ($field:ident, $name:literal, $unit:literal, $label:literal, $scale:expr, $decimals:literal, $desc:literal) => {
+        Metric { name: $name, unit: $unit, label: $label, scale: $scale, decimals: $decimals,
+            description: $desc, get: |m| m.$field, set: |m, v| m.$field = v }
+    };
+}
+
+/// Every metric, in the order of tables, logs and CSV columns.
+#[rustfmt::skip]
+pub const METRICS: [Metric; 10] = [
+    metric!(iae, "iae", "rad·s", "IAE [°s]", DEG, 3, "∫|e| dt against the raw reference"),
+    metric!(ise, "ise", "rad²·s", "ISE [°²s]", DEG * DEG, 3, "∫e² dt"),
+    metric!(itae, "itae", "rad·s²", "ITAE [°s²]", DEG, 2, "∫t|e| dt"),
+    metric!(overshoot, "overshoot_percent", "%", "OS [%]", 1.0, 1, "largest overshoot over the steps, % of the step height"),
+    metric!(settling, "settling_time", "s", "Ts2% [s]", 1.0, 2, "longest 2 % settling time over the steps"),
+    metric!(sse_mean, "sse_mean", "rad", "SSE mean [°]", DEG, 4, "mean |e| over the last 2 s of each step, worst step"),
+    metric!(sse_max, "sse_max", "rad", "SSE max [°]", DEG, 4, "max |e| over the last 2 s of each step"),
+    metric!(total_variation, "total_variation", "MU", "TV [MU]", 1.0, 2, "total variation of the command Σ|Δu|"),
+    metric!(chatter_rms, "chatter_rms", "MU", "chatter [MU]", 1.0, 4, "RMS of the command above 10 Hz"),
+    metric!(saturated_time, "saturated_time", "s", "sat [s]", 1.0, 2, "time the command spent saturated"),
+];
+
+impl AxisMetrics {
+    /// The values of [`METRICS`], in order, SI units.
+    pub fn values(&self) -> [f64; METRICS.len()] {
+        METRICS.map(|m| (m.get)(self))
+    }
+
+    /// True if every metric is finite.
+    pub fn is_finite(&self) -> bool {
+        self.values().iter().all(|v| v.is_finite())
+    }
+}
+
+/// The metrics of both axes of a run of `sc` (elevation, azimuth).
+pub fn of_run(tr: &Trace, sc: &Scenario) -> [AxisMetrics; 2] {
+    [0, 1].map(|a| axis(tr, &sc.reference[a], a, sc.dt, sc.duration))
 }
 
 /// Per-step figures.

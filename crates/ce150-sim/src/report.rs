@@ -2,48 +2,41 @@
 
 use std::fmt::Write;
 
-use crate::metrics::AxisMetrics;
+use crate::metrics::{AxisMetrics, METRICS};
+use crate::trace::AXES;
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
+/// Columns of a run table: preset, axis, then every metric.
+pub const COLUMNS: usize = 2 + METRICS.len();
+
+/// A row of a run table.
+pub type Row = [String; COLUMNS];
 
 /// Column headings of [`row`].
-pub const HEADER: [&str; 12] = [
-    "preset",
-    "axis",
-    "IAE [°s]",
-    "ISE [°²s]",
-    "ITAE [°s²]",
-    "OS [%]",
-    "Ts2% [s]",
-    "SSE mean [°]",
-    "SSE max [°]",
-    "TV [MU]",
-    "chatter [MU]",
-    "sat [s]",
-];
+pub fn header() -> Row {
+    std::array::from_fn(|i| match i {
+        0 => "preset".to_string(),
+        1 => "axis".to_string(),
+        i => METRICS[i - 2].label.to_string(),
+    })
+}
 
-/// One row of the table, angles in degrees.
-pub fn row(preset: &str, axis: &str, m: &AxisMetrics) -> [String; 12] {
-    [
-        preset.into(),
-        axis.into(),
-        format!("{:.3}", m.iae / DEG),
-        format!("{:.3}", m.ise / (DEG * DEG)),
-        format!("{:.2}", m.itae / DEG),
-        format!("{:.1}", m.overshoot),
-        format!("{:.2}", m.settling),
-        format!("{:.4}", m.sse_mean / DEG),
-        format!("{:.4}", m.sse_max / DEG),
-        format!("{:.2}", m.total_variation),
-        format!("{:.4}", m.chatter_rms),
-        format!("{:.2}", m.saturated_time),
-    ]
+/// One row of the table, in the displayed units of [`METRICS`].
+pub fn row(preset: &str, axis: &str, m: &AxisMetrics) -> Row {
+    std::array::from_fn(|i| match i {
+        0 => preset.to_string(),
+        1 => axis.to_string(),
+        i => {
+            let d = &METRICS[i - 2];
+            format!("{:.*}", d.decimals, (d.get)(m) / d.scale)
+        }
+    })
 }
 
 /// A Markdown table (also readable as plain text).
-pub fn markdown(rows: &[[String; 12]]) -> String {
-    let mut w = [0usize; 12];
-    for (i, h) in HEADER.iter().enumerate() {
+pub fn markdown(rows: &[Row]) -> String {
+    let head = header();
+    let mut w = [0usize; COLUMNS];
+    for (i, h) in head.iter().enumerate() {
         w[i] = h.chars().count();
     }
     for r in rows {
@@ -60,7 +53,7 @@ pub fn markdown(rows: &[[String; 12]]) -> String {
         }
         s
     };
-    out.push_str(&line(&mut HEADER.iter().map(|s| s.to_string())));
+    out.push_str(&line(&mut head.iter().cloned()));
     out.push('\n');
     out.push_str(&line(&mut w.iter().map(|&n| "-".repeat(n))));
     out.push('\n');
@@ -80,8 +73,8 @@ fn csv_cell(s: &str) -> String {
 }
 
 /// A CSV table with a header line, the same columns as [`markdown`].
-pub fn csv(rows: &[[String; 12]]) -> String {
-    csv_with(&HEADER.map(String::from), rows)
+pub fn csv(rows: &[Row]) -> String {
+    csv_with(&header(), rows)
 }
 
 /// A CSV table of any width.
@@ -96,42 +89,25 @@ pub fn csv_with<const N: usize>(header: &[String; N], rows: &[[String; N]]) -> S
 }
 
 /// The metrics of a run as `[preset, axis, …]` rows (one per axis).
-pub fn rows(preset: &str, m: &[AxisMetrics; 2]) -> Vec<[String; 12]> {
-    vec![
-        row(preset, "elevation", &m[0]),
-        row(preset, "azimuth", &m[1]),
-    ]
+pub fn rows(preset: &str, m: &[AxisMetrics; 2]) -> Vec<Row> {
+    AXES.iter().zip(m).map(|(a, m)| row(preset, a, m)).collect()
 }
 
-/// Selects one metric of an axis.
-type Pick = fn(&AxisMetrics) -> f64;
-
-/// A sweep's distributions, one line per axis and metric, in the units of [`HEADER`].
+/// A sweep's distributions, one line per axis and metric, in the units of [`header`].
 pub fn sweep_markdown(r: &crate::sweep::SweepResult) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "| axis | metric | median | p95 | worst |");
     let _ = writeln!(out, "| --- | --- | --- | --- | --- |");
-    let picks: [(&str, f64, Pick); 10] = [
-        ("IAE [°s]", DEG, |m| m.iae),
-        ("ISE [°²s]", DEG * DEG, |m| m.ise),
-        ("ITAE [°s²]", DEG, |m| m.itae),
-        ("OS [%]", 1.0, |m| m.overshoot),
-        ("Ts2% [s]", 1.0, |m| m.settling),
-        ("SSE mean [°]", DEG, |m| m.sse_mean),
-        ("SSE max [°]", DEG, |m| m.sse_max),
-        ("TV [MU]", 1.0, |m| m.total_variation),
-        ("chatter [MU]", 1.0, |m| m.chatter_rms),
-        ("sat [s]", 1.0, |m| m.saturated_time),
-    ];
-    for (axis, name) in ["elevation", "azimuth"].iter().enumerate() {
-        for (label, scale, pick) in picks {
-            let d = r.distribution(axis, pick);
+    for (axis, name) in AXES.iter().enumerate() {
+        for m in &METRICS {
+            let d = r.distribution(axis, m.get);
             let _ = writeln!(
                 out,
-                "| {name} | {label} | {:.4} | {:.4} | {:.4} |",
-                d.median / scale,
-                d.p95 / scale,
-                d.worst / scale
+                "| {name} | {} | {:.4} | {:.4} | {:.4} |",
+                m.label,
+                d.median / m.scale,
+                d.p95 / m.scale,
+                d.worst / m.scale
             );
         }
     }

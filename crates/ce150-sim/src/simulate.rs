@@ -11,40 +11,8 @@ use ce150_core::{
 use crate::gains::{self, NotInLaw};
 use crate::rng::Rng;
 use crate::scenario::{DisturbanceSignal, Initial, MemoDisturbance, Scenario};
+use crate::trace::{AXES, Trace};
 use crate::validate::Invalid;
-
-/// Every recorded signal, one entry per controller sample.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Trace {
-    /// Time at the sample, s.
-    pub t: Vec<f64>,
-    /// True (ψ, φ), rad.
-    pub q: [Vec<f64>; 2],
-    /// True (ψ̇, φ̇), rad/s.
-    pub qd: [Vec<f64>; 2],
-    /// Rotor speeds (ω₁, ω₂), MU.
-    pub w: [Vec<f64>; 2],
-    /// Measured (ψ, φ), rad.
-    pub measured: [Vec<f64>; 2],
-    /// Raw references, rad.
-    pub r: [Vec<f64>; 2],
-    /// Smoothed references, rad.
-    pub q_ref: [Vec<f64>; 2],
-    /// Commands (u₁, u₂), MU.
-    pub u: [Vec<f64>; 2],
-    /// Command saturated.
-    pub saturated: [Vec<bool>; 2],
-    /// Sliding variables σ, rad/s.
-    pub sigma: [Vec<f64>; 2],
-    /// Disturbance estimates, rad/s².
-    pub disturbance_estimate: [Vec<f64>; 2],
-    /// Velocity estimates, rad/s.
-    pub velocity_estimate: [Vec<f64>; 2],
-    /// Disturbance applied to the plant, rad/s².
-    pub disturbance: [Vec<f64>; 2],
-    /// Measurement rejected by the fault policy.
-    pub fault: Vec<bool>,
-}
 
 /// Why a run did not happen or did not finish.
 #[derive(Clone, Debug, PartialEq)]
@@ -65,7 +33,7 @@ impl std::fmt::Display for SimError {
             Self::Scenario(e) => write!(f, "{e}"),
             Self::Config(e) => write!(f, "controller configuration: {e}"),
             Self::Gain(axis, e) => {
-                write!(f, "controller.{}: {e}", ["elevation", "azimuth"][*axis])
+                write!(f, "controller.{}: {e}", AXES[*axis])
             }
             Self::Cancelled(n) => write!(f, "cancelled after {n} samples"),
         }
@@ -86,11 +54,6 @@ impl From<Invalid> for SimError {
     }
 }
 
-/// The plant's parameters in a scenario: nominal, deviated, plus unmodelled friction.
-pub fn plant_params(sc: &Scenario, nominal: &Params) -> Params {
-    sc.plant_params(nominal)
-}
-
 /// The controller configuration a scenario runs with `preset` (its own if `None`): the preset on
 /// the published nominal parameters, plus the scenario's gain overrides if the preset is its own.
 pub fn controller_config(
@@ -105,25 +68,16 @@ pub fn controller_config(
     Ok(cfg)
 }
 
-/// Runs `sc` with `preset` (the scenario's own if `None`) on the published nominal parameters.
+/// The trace of `sc` run with `preset` (the scenario's own if `None`) on the published nominal
+/// parameters, f64 throughout. [`crate::run()`] adds the metrics.
 pub fn simulate(sc: &Scenario, preset: Option<Preset>) -> Result<Trace, SimError> {
     let cfg = controller_config(sc, preset)?;
-    simulate_with(sc, &Params::default(), &cfg, None)
+    simulate_in::<f64>(sc, &Params::default(), &cfg, None)
 }
 
-/// Runs `sc` with an explicit controller configuration, checking `cancel` (if given) every
-/// 1000 samples.
-pub fn simulate_with(
-    sc: &Scenario,
-    nominal: &Params,
-    cfg: &ControllerConfig,
-    cancel: Option<&AtomicBool>,
-) -> Result<Trace, SimError> {
-    simulate_in::<f64>(sc, nominal, cfg, cancel)
-}
-
-/// [`simulate_with`] with the controller computing in scalar `S` (f32, fixed point); the plant
-/// stays f64.
+/// Runs `sc` with an explicit controller configuration (built on `nominal`), the controller
+/// computing in scalar `S` (f64, f32, fixed point) and the plant in f64; `cancel` (if given) is
+/// checked every 1000 samples.
 pub fn simulate_in<S: Scalar>(
     sc: &Scenario,
     nominal: &Params,
@@ -147,6 +101,7 @@ pub fn simulate_in<S: Scalar>(
     let mut tr = Trace::with_capacity(n);
     let mut noise = Rng::new(sc.sensor.seed);
     let (qz, sd) = (sc.sensor.quantization, sc.sensor.noise_std);
+    let propellers = [pp.main_propeller(), pp.tail_propeller()];
     let signal = DisturbanceSignal::new(sc);
     let dist = MemoDisturbance::new(&signal);
     for k in 0..n {
@@ -200,40 +155,8 @@ pub fn simulate_in<S: Scalar>(
         tr.qd[1].push(x[PHI_DOT]);
         tr.w[0].push(x[W1]);
         tr.w[1].push(x[W2]);
+        tr.torque[0].push(propellers[0].torque(x[W1]));
+        tr.torque[1].push(propellers[1].torque(x[W2]));
     }
     Ok(tr)
-}
-
-impl Trace {
-    /// An empty trace with room for `n` samples.
-    pub fn with_capacity(n: usize) -> Self {
-        let v = || Vec::with_capacity(n);
-        let two = || [Vec::with_capacity(n), Vec::with_capacity(n)];
-        Self {
-            t: v(),
-            q: two(),
-            qd: two(),
-            w: two(),
-            measured: two(),
-            r: two(),
-            q_ref: two(),
-            u: two(),
-            saturated: [Vec::with_capacity(n), Vec::with_capacity(n)],
-            sigma: two(),
-            disturbance_estimate: two(),
-            velocity_estimate: two(),
-            disturbance: two(),
-            fault: Vec::with_capacity(n),
-        }
-    }
-
-    /// Number of samples.
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
-
-    /// True if there are no samples.
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
 }

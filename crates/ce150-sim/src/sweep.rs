@@ -9,10 +9,10 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use ce150_core::{Params, Preset};
 
-use crate::metrics::{self, AxisMetrics};
+use crate::metrics::AxisMetrics;
 use crate::rng::Rng;
 use crate::scenario::Scenario;
-use crate::simulate::{SimError, controller_config, simulate_with};
+use crate::simulate::SimError;
 
 /// Most draws a sweep may ask for.
 pub const MAX_DRAWS: usize = 10_000_000;
@@ -30,6 +30,78 @@ pub struct SweepConfig {
     pub preset: Option<Preset>,
     /// Worker threads (0 = one per core).
     pub threads: usize,
+}
+
+/// Widest uniform draw a sweep may ask for (±90 %: every coefficient stays positive).
+pub const MAX_UNCERTAINTY: f64 = 0.9;
+
+/// A sweep setting that cannot run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SweepError {
+    /// The draw count is outside `1..=MAX_DRAWS`.
+    Draws(usize),
+    /// The uncertainty is outside `[0, MAX_UNCERTAINTY]` or not finite.
+    Uncertainty(f64),
+    /// A draw range ends before it starts.
+    Range(usize, usize),
+    /// The scenario itself cannot run.
+    Scenario(crate::validate::Invalid),
+}
+
+impl std::fmt::Display for SweepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Draws(n) => write!(f, "the draw count must be in 1..={MAX_DRAWS} (got {n})"),
+            Self::Uncertainty(u) => write!(
+                f,
+                "the uncertainty must be in [0, {MAX_UNCERTAINTY}] (got {u})"
+            ),
+            Self::Range(a, b) => write!(f, "the draw range {a}..{b} ends before it starts"),
+            Self::Scenario(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for SweepError {}
+
+impl SweepConfig {
+    /// Checks the settings and that `sc` can run, before hundreds of copies of it do.
+    pub fn validate(&self, sc: &Scenario) -> Result<(), SweepError> {
+        if self.n == 0 || self.n > MAX_DRAWS {
+            return Err(SweepError::Draws(self.n));
+        }
+        if !(0.0..=MAX_UNCERTAINTY).contains(&self.uncertainty) {
+            return Err(SweepError::Uncertainty(self.uncertainty));
+        }
+        sc.validate(&Params::default())
+            .map_err(SweepError::Scenario)
+    }
+
+    /// [`Self::validate`] for a part `range` of the draws (an executor's chunk).
+    pub fn validate_range(
+        &self,
+        sc: &Scenario,
+        range: std::ops::Range<usize>,
+    ) -> Result<(), SweepError> {
+        if range.end < range.start {
+            return Err(SweepError::Range(range.start, range.end));
+        }
+        Self {
+            n: range.end,
+            ..*self
+        }
+        .validate(sc)
+    }
+}
+
+/// The index in `metrics` of the worst run: the largest IAE summed over both axes (rad·s).
+pub fn worst_index(metrics: &[[AxisMetrics; 2]]) -> Option<usize> {
+    metrics
+        .iter()
+        .enumerate()
+        .map(|(i, m)| (i, m[0].iae + m[1].iae))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
 }
 
 /// One draw's outcome.
@@ -68,17 +140,12 @@ pub fn run_draw(
 ) -> Draw {
     let s = draw_scenario(sc, cfg, index);
     let outcome = catch_unwind(AssertUnwindSafe(|| -> Result<[AxisMetrics; 2], String> {
-        let ccfg = controller_config(&s, cfg.preset).map_err(|e| e.to_string())?;
-        let tr = match simulate_with(&s, &Params::default(), &ccfg, cancel) {
-            Ok(tr) => tr,
+        let m = match crate::run::run(&s, cfg.preset, cancel) {
+            Ok(r) => r.metrics,
             Err(SimError::Cancelled(_)) => return Err("cancelled".into()),
             Err(e) => return Err(e.to_string()),
         };
-        let m = [0, 1].map(|a| metrics::axis(&tr, &s.reference[a], a, s.dt, s.duration));
-        let finite = m
-            .iter()
-            .all(|m| crate::log::metric_values(m).iter().all(|v| v.is_finite()));
-        if finite {
+        if m.iter().all(AxisMetrics::is_finite) {
             Ok(m)
         } else {
             Err("diverged (non-finite metrics)".into())
@@ -221,11 +288,10 @@ impl SweepResult {
 
     /// The worst successful draw: the largest IAE summed over both axes (rad·s).
     pub fn worst(&self) -> Option<&Draw> {
-        self.draws
-            .iter()
-            .filter_map(|d| d.outcome.as_ref().ok().map(|m| (d, m[0].iae + m[1].iae)))
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(d, _)| d)
+        let ok: Vec<&Draw> = self.draws.iter().filter(|d| d.outcome.is_ok()).collect();
+        let metrics: Vec<[AxisMetrics; 2]> =
+            ok.iter().filter_map(|d| d.outcome.clone().ok()).collect();
+        worst_index(&metrics).map(|i| ok[i])
     }
 
     /// The draws that failed.

@@ -1,9 +1,10 @@
 //! Checks a [`Scenario`] before it runs. Field paths are those of the TOML format
 //! ([`crate::file`]), so a file's error points at the key the user wrote.
 
-use ce150_core::Params;
+use ce150_core::{ControllerConfig, Params};
 
 use crate::scenario::{Disturbance, Initial, MAX_SAMPLES, Scenario, Segment};
+use crate::trace::AXES;
 
 /// A scenario setting that cannot run.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -22,7 +23,6 @@ impl std::fmt::Display for Invalid {
 
 impl std::error::Error for Invalid {}
 
-const AXES: [&str; 2] = ["elevation", "azimuth"];
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
 fn bad(field: impl Into<String>, message: String) -> Invalid {
@@ -71,7 +71,9 @@ fn non_negative(v: f64, field: impl Into<String>, unit: &str) -> Result<(), Inva
 }
 
 impl Scenario {
-    /// Checks every setting against `nominal` (the parameters the plant deviates from).
+    /// Checks every setting against `nominal` (the parameters the plant deviates from), and
+    /// the controller the scenario's preset and gain overrides make, as the core checks it at
+    /// the scenario's sample time. Files, built-ins and Python's `Scenario.replace` all pass here.
     pub fn validate(&self, nominal: &Params) -> Result<(), Invalid> {
         positive(self.dt, "dt", " s")?;
         if self.dt > 0.02 {
@@ -158,6 +160,28 @@ impl Scenario {
         self.plant_params(nominal)
             .validate()
             .map_err(|e| bad("plant", format!("gives an invalid plant: {e}")))?;
+        self.validate_controller()
+    }
+
+    /// The scenario's own preset with its gain overrides, each axis checked by the core.
+    fn validate_controller(&self) -> Result<(), Invalid> {
+        let mut cfg = ControllerConfig::preset(self.preset, &Params::default());
+        let axes = [&mut cfg.elevation, &mut cfg.azimuth];
+        for (i, (axis, gains)) in axes.into_iter().zip(&self.gains).enumerate() {
+            let name = AXES[i];
+            gains.apply(axis).map_err(|e| {
+                bad(
+                    format!("controller.{name}.{}", e.gain),
+                    format!("cannot be set: {e}"),
+                )
+            })?;
+            axis.validate(self.dt).map_err(|e| {
+                bad(
+                    format!("controller.{name}.{}", e.field()),
+                    format!("is rejected by the controller: {e}"),
+                )
+            })?;
+        }
         Ok(())
     }
 

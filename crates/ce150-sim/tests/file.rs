@@ -206,12 +206,12 @@ const CASES: &[(&str, &str, &[&str])] = &[
     ),
     (
         "duration = 1\n[controller]\npreset = \"pid\"\n[controller.elevation]\nk = 1\n",
-        "",
-        &["`k` is not a gain of the PID law"],
+        "5:5",
+        &["`controller.elevation.k`", "`k` is not a gain of the PID law"],
     ),
     (
         "duration = 1\n[controller.elevation]\nkp = 1\n",
-        "",
+        "3:6",
         &["`kp` is not a gain of the DOB-SMC law"],
     ),
     (

@@ -5,7 +5,8 @@ mod support;
 
 use std::collections::BTreeMap;
 
-use ce150_sim::log::{METRIC_NAMES, METRICS_TOPIC, TOPICS};
+use ce150_sim::log::METRICS_TOPIC;
+use ce150_sim::metrics::METRICS;
 
 /// A short scenario file (3 s, so the test is quick) based on paper-sim.
 const SHORT: &str = "base = \"paper-sim\"\nname = \"short\"\nduration = 3.0\n";
@@ -41,21 +42,30 @@ fn a_run_log_has_every_topic_schema_sample_and_record() {
             .or_default()
             .push((m.log_time, v));
     }
-    let mut expected: Vec<String> = TOPICS.iter().map(|t| t.name.to_string()).collect();
+    // Every channel of the table but the time is a field of its topic, named as in the table.
+    let topics = ce150_sim::trace::topics();
+    let mut expected: Vec<String> = topics.iter().map(|t| t.0.to_string()).collect();
     expected.push(METRICS_TOPIC.into());
     expected.sort();
     assert_eq!(per_topic.keys().cloned().collect::<Vec<_>>(), expected);
-    for t in &TOPICS {
-        let msgs = &per_topic[t.name];
-        assert_eq!(msgs.len(), n, "{}", t.name);
-        let schema = &schemas[t.name];
+    let fields: usize = topics.iter().map(|t| t.1.len()).sum();
+    assert_eq!(fields, ce150_sim::CHANNELS.len() - 1, "every channel but t");
+    for (topic, channels) in &topics {
+        let msgs = &per_topic[*topic];
+        assert_eq!(msgs.len(), n, "{topic}");
+        let schema = &schemas[*topic];
         let props = schema["properties"].as_object().unwrap();
-        assert_eq!(props.len(), t.fields.len(), "{}", t.name);
+        let names: Vec<&str> = channels.iter().map(|c| c.name).collect();
+        let mut got: Vec<&str> = props.keys().map(String::as_str).collect();
+        got.sort_unstable();
+        let mut want = names.clone();
+        want.sort_unstable();
+        assert_eq!(got, want, "{topic}");
         for (k, (ns, v)) in msgs.iter().enumerate() {
             // Log time is simulated time in ns: sample k at k ms.
-            assert_eq!(*ns, k as u64 * 1_000_000, "{}", t.name);
+            assert_eq!(*ns, k as u64 * 1_000_000, "{topic}");
             let obj = v.as_object().unwrap();
-            assert_eq!(obj.len(), t.fields.len());
+            assert_eq!(obj.len(), names.len());
             for (name, p) in props {
                 let want = p["type"].as_str().unwrap();
                 let ok = match want {
@@ -63,17 +73,17 @@ fn a_run_log_has_every_topic_schema_sample_and_record() {
                     "boolean" => obj[name].is_boolean(),
                     _ => false,
                 };
-                assert!(ok, "{} {name}: {} is not {want}", t.name, obj[name]);
+                assert!(ok, "{topic} {name}: {} is not {want}", obj[name]);
             }
         }
     }
     // The state starts trimmed at rest at (0, 0) and follows the first step to +40°.
     let state = &per_topic["/state"];
-    assert_eq!(state[0].1["psi"], 0.0);
+    assert_eq!(state[0].1["elevation"], 0.0);
     let r = &per_topic["/reference"];
-    assert!((r[2000].1["psi"].as_f64().unwrap() - 40f64.to_radians()).abs() < 1e-12);
+    assert!((r[2000].1["elevation_reference"].as_f64().unwrap() - 40f64.to_radians()).abs() < 1e-12);
     // The gust applied: 2 sin(0.5 t) + 2 sin(50 t) at t = 1 s.
-    let d = per_topic["/disturbance"][1000].1["psi"].as_f64().unwrap();
+    let d = per_topic["/disturbance"][1000].1["elevation_disturbance"].as_f64().unwrap();
     assert!(
         (d - (2.0 * 0.5f64.sin() + 2.0 * 50f64.sin())).abs() < 1e-12,
         "{d}"
@@ -86,14 +96,14 @@ fn a_run_log_has_every_topic_schema_sample_and_record() {
     let sc = ce150_sim::file::load(&dir.join("short.toml")).unwrap();
     let tr = ce150_sim::simulate(&sc, None).unwrap();
     let m0 = ce150_sim::metrics::axis(&tr, &sc.reference[0], 0, sc.dt, sc.duration);
-    assert_eq!(metrics_msgs[0].1["psi_iae"].as_f64().unwrap(), m0.iae);
+    assert_eq!(metrics_msgs[0].1["elevation_iae"].as_f64().unwrap(), m0.iae);
     assert_eq!(
         metrics_msgs[0].1.as_object().unwrap().len(),
-        2 * METRIC_NAMES.len()
+        2 * METRICS.len()
     );
     // The log's state is the library's trace, bit for bit (JSON keeps the shortest exact form).
     for k in [0, 1234, n - 1] {
-        assert_eq!(state[k].1["phi"].as_f64().unwrap(), tr.q[1][k]);
+        assert_eq!(state[k].1["azimuth"].as_f64().unwrap(), tr.q[1][k]);
         assert_eq!(
             per_topic["/command"][k].1["u1"].as_f64().unwrap(),
             tr.u[0][k]

@@ -286,7 +286,7 @@ fn the_sweep_command_reports_distributions_and_the_worst_draw() {
     );
     assert!(stdout.contains("| elevation | IAE [°s] |"), "{stdout}");
     assert!(
-        stdout.contains("worst draw (largest IAE ψ + φ)"),
+        stdout.contains("worst draw (largest IAE elevation + azimuth)"),
         "{stdout}"
     );
     assert!(stdout.contains("failed draws: 0"), "{stdout}");
