@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs what the tests need and runs all of them: formatting, lints, the workspace tests,
+# Installs what the tests need and runs all of them: formatting, lints, the docs and their links,
+# the workspace tests, the core at its MSRV,
 # the no_std builds for the microcontroller targets, the closed loop on emulated Cortex-M4F and
 # Cortex-M0 against the host, and the Python wheel's tests in a fresh
 # virtual environment. CI runs exactly this.
@@ -13,8 +14,18 @@ cargo fmt --all -- --check
 echo "== clippy"
 cargo clippy --workspace --all-targets --quiet -- -D warnings
 
+echo "== cargo doc (warnings and broken intra-doc links fail)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
+
+echo "== links in README, CHANGELOG and docs"
+python3 scripts/check-links.py --self-test
+python3 scripts/check-links.py
+
 echo "== cargo test"
 cargo test --workspace
+
+echo "== ce150-core at its declared MSRV"
+bash scripts/check-msrv.sh
 
 echo "== instruction counts (Callgrind, 10 % regression bound)"
 bash scripts/check-instructions.sh

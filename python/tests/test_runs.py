@@ -1,4 +1,4 @@
-"""simulate, logs, sweeps, executors, interrupts, figures and tuning."""
+"""simulate, logs, sweeps, executors, interrupts and figures (tuning: test_tune.py)."""
 
 import _thread
 import os
@@ -29,7 +29,10 @@ def test_simulate_is_the_cli_bit_for_bit(cli, tmp_path):
     # One vocabulary: every array simulate returns is in the log under the same name, equal.
     assert set(log.arrays) == set(r.arrays) == set(ce150.CHANNELS)
     for name in ce150.CHANNELS:
-        assert np.array_equal(log.arrays[name], r.arrays[name]), name
+        if name == "t":  # the log's time is the message time, rounded to ns
+            assert np.max(np.abs(log.arrays["t"] - r.t)) < 1e-9
+        else:
+            assert np.array_equal(log.arrays[name], r.arrays[name]), name
     assert np.array_equal(r.u1, log["/command"]["u1"])
     assert np.array_equal(r.elevation_measured, log["/measurement"]["elevation_measured"])
     assert log["/metrics"]["elevation_iae"][0] == r.metrics["elevation"]["iae"]
@@ -72,7 +75,7 @@ def test_to_mcap_round_trips_and_keeps_existing_files(tmp_path):
 
 
 def test_scenarios_errors_and_pickling(tmp_path):
-    with pytest.raises(ValueError, match="unknown scenario 'nope'"):
+    with pytest.raises(ValueError, match='unknown scenario "nope"'):
         ce150.simulate("nope")
     with pytest.raises(TypeError, match="scenario: expected"):
         ce150.simulate(42)
@@ -153,7 +156,7 @@ def test_sweeps_give_the_same_numbers_in_process_and_through_executors():
     assert pickle.loads(pickle.dumps(here)).draws == here.draws
     with pytest.raises(ValueError, match="uncertainty"):
         ce150.sweep(sc, 3, uncertainty=2.0)
-    with pytest.raises(ValueError, match="n must be an integer in"):
+    with pytest.raises(ValueError, match="draw count must be in"):
         ce150.sweep(sc, 0)
 
 
@@ -182,19 +185,3 @@ def test_figures_are_written(tmp_path):
         assert (tmp_path / n).stat().st_size > 20_000
     bad = subprocess.run([sys.executable, "-m", "ce150"], capture_output=True, text=True)
     assert bad.returncode == 2 and "usage" in bad.stderr
-
-
-def test_tune_improves_on_its_starting_point():
-    sc = ce150.Scenario.builtin("nominal").replace(duration=14.0)
-    bounds = {"elevation_k": (0.5, 8.0), "elevation_k1": (0.5, 3.0)}
-    r = ce150.tune(sc, "actuator-aware", bounds, maxiter=3, popsize=4)
-    assert r.evaluations == len(r.history) > 0
-    assert r.objective == min(r.history)
-    for k, (lo, hi) in bounds.items():
-        assert lo <= r.gains[k] <= hi
-    assert np.isfinite(r.baseline) and np.isfinite(r.objective)
-    # The score is what simulate gives for those gains.
-    m = ce150.simulate(sc.replace(preset="actuator-aware", gains=r.gains)).metrics
-    assert abs(ce150.tune.__globals__["default_objective"](m) - r.objective) < 1e-12
-    with pytest.raises(ValueError, match="unknown preset"):
-        ce150.tune(sc, "lqr", bounds)

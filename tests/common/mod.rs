@@ -6,7 +6,7 @@ use ce150_core::Preset;
 pub use ce150_sim::Trace;
 pub use ce150_sim::metrics::StepMetrics;
 
-pub const DEG: f64 = std::f64::consts::PI / 180.0;
+pub use ce150_core::DEG;
 
 /// The `nominal` scenario.
 pub fn nominal() -> ce150_sim::Scenario {
@@ -40,20 +40,7 @@ pub fn worst(ms: &[StepMetrics]) -> StepMetrics {
     })
 }
 
-/// A 1 kHz loop of `plant_params` (f64) and `cfg` (stepping in `S`), started at rest hovering at
-/// ψ = φ = 0 with the motors at the plant's trim.
-pub fn hover_loop<S: ce150_core::Scalar>(
-    plant_params: ce150_core::Params,
-    cfg: &ce150_core::ControllerConfig,
-) -> (
-    ce150_core::ClosedLoop<f64, S>,
-    ce150_core::LoopState<f64, S>,
-) {
-    let dt = 1e-3;
-    let plant = ce150_core::Plant::<f64>::new(plant_params).unwrap();
-    let ctl = ce150_core::Controller::<S>::new(cfg, dt).unwrap();
-    let lp = ce150_core::ClosedLoop::new(plant, ctl, dt, 1, false).unwrap();
-    let (u1, u2) = plant_params.trim(0.0);
-    let s = lp.start(plant.trimmed_state(0.0, 0.0), [u1, u2]);
-    (lp, s)
-}
+// The core's closed-loop harness, shared rather than written again.
+#[path = "../../crates/ce150-core/tests/common/mod.rs"]
+mod core_common;
+pub use core_common::hover_loop;

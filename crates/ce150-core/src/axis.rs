@@ -277,14 +277,4 @@ impl<S: Scalar> Axis<S> {
         s.u = out.u;
         out
     }
-
-    /// The reference range, rad.
-    pub fn reference_filter(&self) -> &ReferenceFilter<S> {
-        &self.reference
-    }
-
-    /// Command limit, MU.
-    pub fn u_max(&self) -> S {
-        self.u_max
-    }
 }

@@ -114,6 +114,6 @@ impl<T: RealField + Copy, S: Scalar> ClosedLoop<T, S> {
 
 /// `T` to `f64` (exact for `f32`/`f64`).
 #[inline]
-pub fn to_f64<T: RealField + Copy>(x: T) -> f64 {
+fn to_f64<T: RealField + Copy>(x: T) -> f64 {
     try_convert::<T, f64>(x).unwrap_or(f64::NAN)
 }

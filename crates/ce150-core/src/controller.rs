@@ -22,7 +22,7 @@ pub struct FaultPolicy {
 impl Default for FaultPolicy {
     fn default() -> Self {
         Self {
-            tolerance: 5.0 * crate::params::DEG,
+            tolerance: 5.0 * crate::DEG,
             hold_samples: 50,
             cut_time_constant: 0.5,
         }
@@ -122,11 +122,6 @@ impl<S: Scalar> Controller<S> {
             axes: [self.axes[0].init(q[0], u[0]), self.axes[1].init(q[1], u[1])],
             fault_count: 0,
         }
-    }
-
-    /// The per-axis controllers.
-    pub fn axes(&self) -> &[Axis<S>; 2] {
-        &self.axes
     }
 
     fn valid(&self, q: [S; 2]) -> bool {

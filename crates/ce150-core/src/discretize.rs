@@ -41,29 +41,6 @@ pub fn zoh<const N: usize>(
     (phi, psi)
 }
 
-/// Φ = e^{Ah}, Ψ = ∫₀ʰ e^{Aτ} dτ and Λ = (1/h)∫₀ʰ e^{Aτ}(h − τ) dτ, for a system whose input is
-/// held piecewise linear (first-order hold): with u(t) linear from u_k to u_{k+1},
-/// x_{k+1} = Φx_k + (Ψ − Λ)B u_k + ΛB u_{k+1}.
-///
-/// Direct Taylor series; meant for ‖A‖h ≤ 2 (the callers validate |λ|h ≤ ½), where 40 terms
-/// leave a remainder far below an ulp.
-pub fn foh<const N: usize>(
-    a: &SMatrix<f64, N, N>,
-    h: f64,
-) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>, SMatrix<f64, N, N>) {
-    let ah = a * h;
-    let eye = SMatrix::<f64, N, N>::identity();
-    let (mut phi, mut psi, mut lam) = (eye, eye * h, eye * (h / 2.0));
-    let mut term = eye; // (Ah)^k / k!
-    for k in 1..40 {
-        term = term * ah / k as f64;
-        phi += term;
-        psi += term * (h / (k + 1) as f64);
-        lam += term * (h / ((k + 1) * (k + 2)) as f64);
-    }
-    (phi, psi, lam)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -82,11 +59,5 @@ mod tests {
         // Ψ = A⁻¹(Φ − I) when A is invertible.
         let want_psi = a.try_inverse().unwrap() * (want - Matrix2::identity());
         assert!((psi - want_psi).abs().max() < 1e-13);
-        let (phi2, psi2, lam) = foh(&a, h);
-        assert!((phi2 - want).abs().max() < 1e-13 && (psi2 - want_psi).abs().max() < 1e-13);
-        // Λ = A⁻²(Φ − I − Ah)/h.
-        let ai = a.try_inverse().unwrap();
-        let want_lam = ai * ai * (want - Matrix2::identity() - a * h) / h;
-        assert!((lam - want_lam).abs().max() < 1e-13);
     }
 }

@@ -57,8 +57,7 @@ impl fmt::Display for ConfigError {
     }
 }
 
-#[cfg(feature = "std")]
-impl std::error::Error for ConfigError {}
+impl core::error::Error for ConfigError {}
 
 /// A constant of the step (a limit, an offset, an added term) in scalar `S`, or
 /// [`ConfigError::Unrepresentable`] naming `field` when `S` cannot hold it (a fixed-point type
@@ -74,7 +73,6 @@ pub(crate) fn coefficient<S: crate::scalar::Scalar>(
     }
 }
 
-/// Checks that `v` is finite and `> 0`.
 /// A multiplying coefficient as `S`'s gain, or `Unrepresentable(field)`.
 pub(crate) fn gain<S: crate::scalar::Scalar>(
     x: f64,
@@ -83,6 +81,7 @@ pub(crate) fn gain<S: crate::scalar::Scalar>(
     S::gain(x).ok_or(ConfigError::Unrepresentable(field))
 }
 
+/// Checks that `v` is finite and `> 0`.
 pub(crate) fn positive(v: f64, name: &'static str) -> Result<f64, ConfigError> {
     if !v.is_finite() {
         Err(ConfigError::NonFinite(name))

@@ -1,23 +1,6 @@
-//! # ce150-core
-//!
-//! The Humosoft CE150 two-degree-of-freedom helicopter and its disturbance-observer-based
-//! sliding-mode attitude controller (DOB-SMC), as a `no_std`, allocation-free core.
-//!
-//! - [`Params`] and [`Plant`]: the nonlinear model of `model.md` §2–3, RK4 ([`rk4`]), with
-//!   saturation and inelastic hard stops, generic over `f32`/`f64`.
-//! - [`DisturbanceObserver`] (eqs 28–35), [`SlidingSurface`] (eqs 16–27), [`ReferenceFilter`],
-//!   [`Axis`] (the cascade) and [`Controller`] (both axes), generic over the project
-//!   [`Scalar`] so a fixed-point type can step them; configuration is separate from state.
-//! - [`Preset`]s: `paper`, `dob`, `pid`, `actuator-aware`.
-//! - [`ClosedLoop`]: plant and controller together, the measurement model left to the caller.
-//!
-//! Conventions: angles in rad (ψ from the horizontal, main rotor up; φ about the vertical),
-//! motor commands and speeds in machine units (MU, ±1), disturbances in rad/s².
+#![doc = include_str!("../README.md")]
 #![no_std]
 #![forbid(unsafe_code)]
-
-#[cfg(feature = "std")]
-extern crate std;
 
 pub mod actuator;
 pub mod axis;
@@ -38,6 +21,11 @@ pub mod scalar;
 pub mod sliding;
 pub mod velocity;
 
+// The tests' one generator, shared with the integration tests.
+#[cfg(test)]
+#[path = "../tests/common/rng.rs"]
+mod test_rng;
+
 pub use actuator::{Actuator, ActuatorConfig, ActuatorState};
 pub use axis::{Axis, AxisConfig, AxisOutput, AxisState, DobSmcConfig, LawConfig};
 pub use closed_loop::{ClosedLoop, LoopState};
@@ -47,7 +35,7 @@ pub use controller::{
 pub use error::ConfigError;
 pub use fixed::I8F24;
 pub use observer::{DisturbanceObserver, Estimate, ObserverConfig, ObserverState};
-pub use params::Params;
+pub use params::{ParamField, Params};
 pub use pid::{Pid, PidConfig};
 pub use plant::{Applied, Plant, PlantState};
 pub use presets::Preset;
@@ -56,3 +44,6 @@ pub use reference::{ReferenceConfig, ReferenceFilter, ReferenceState, Smoothed};
 pub use scalar::Scalar;
 pub use sliding::{SlidingConfig, SlidingSurface};
 pub use velocity::{FilteredDifference, VelocitySource};
+
+/// Radians per degree, so that `30.0 * DEG` is 30° in rad.
+pub const DEG: f64 = core::f64::consts::PI / 180.0;

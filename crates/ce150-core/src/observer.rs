@@ -175,13 +175,6 @@ impl<S: Scalar> DisturbanceObserver<S> {
         s.a = a;
     }
 
-    /// [`update`](Self::update) to `q` then [`apply`](Self::apply) `a`.
-    #[inline(always)]
-    pub fn advance(&self, s: &mut ObserverState<S>, q: S, a: S) {
-        self.update(s, q);
-        self.apply(s, a);
-    }
-
     /// The estimates at `q`, then `a` applied: one whole sample.
     #[inline(always)]
     pub fn step(&self, s: &mut ObserverState<S>, q: S, a: S) -> Estimate<S> {

@@ -1,5 +1,6 @@
 //! Physical parameters of the CE150, with the published defaults of `model.md` §3.
 
+use crate::DEG;
 use crate::error::{ConfigError, in_range, non_negative, positive};
 use crate::propeller::Propeller;
 
@@ -71,14 +72,38 @@ pub struct Params {
     pub phi_max: f64,
 }
 
+/// One field of [`Params`]: its name, unit and accessors.
+#[derive(Clone, Copy, Debug)]
+pub struct ParamField {
+    /// The field's name.
+    pub name: &'static str,
+    /// Its unit.
+    pub unit: &'static str,
+    /// What it is.
+    pub description: &'static str,
+    /// Reads it.
+    pub get: fn(&Params) -> f64,
+    /// Writes it (unchecked: [`Params::validate`] afterwards).
+    pub set: fn(&mut Params, f64),
+}
+
+macro_rules! field {
+    ($name:ident, $unit:literal, $desc:literal) => {
+        ParamField {
+            name: stringify!($name),
+            unit: $unit,
+            description: $desc,
+            get: |p| p.$name,
+            set: |p, v| p.$name = v,
+        }
+    };
+}
+
 impl Default for Params {
     fn default() -> Self {
         Self::PUBLISHED
     }
 }
-
-/// Degrees to radians.
-pub(crate) const DEG: f64 = core::f64::consts::PI / 180.0;
 
 impl Params {
     /// The published defaults (see the struct docs for provenance).
@@ -164,11 +189,6 @@ impl Params {
         }
     }
 
-    /// Azimuth inertia a_φ(ψ) = a_ψ cos ψ, kg·m².
-    pub fn a_phi(&self, psi: f64) -> f64 {
-        self.a_psi * libm::cos(psi)
-    }
-
     /// Constant inputs that hold the body at rest at elevation `psi` (rad), MU.
     ///
     /// At rest the main rotor balances gravity, a₁u₁|u₁| + b₁u₁ = mgl cos ψ, and the tail
@@ -184,47 +204,66 @@ impl Params {
 
     /// The same parameters with every physical coefficient multiplied by `1 + rel[i]`, in the
     /// order of [`Params::PHYSICAL_NAMES`]; stops, band and limits are kept.
-    pub fn scaled(&self, rel: &[f64; 17]) -> Self {
+    pub fn scaled(&self, rel: &[f64; Self::PHYSICAL]) -> Self {
         let mut p = *self;
-        let fields = p.physical_mut();
-        for (f, r) in fields.into_iter().zip(rel) {
-            *f *= 1.0 + r;
+        for (f, r) in Self::FIELDS.iter().zip(rel) {
+            (f.set)(&mut p, (f.get)(self) * (1.0 + r));
         }
         p
     }
 
-    /// Names of the physical coefficients, in the order [`Params::scaled`] uses.
-    pub const PHYSICAL_NAMES: [&'static str; 17] = [
-        "a_psi", "mgl", "b_psi", "c_psi", "k_g", "c_cf", "b_phi", "c_phi", "a1", "b1", "a2", "b2",
-        "t1", "t2", "k_r", "t_z", "t_p",
+    /// Number of physical coefficients: the first entries of [`Params::FIELDS`], the ones
+    /// [`Params::scaled`] scales and parameter draws deviate.
+    pub const PHYSICAL: usize = 17;
+
+    /// Every field, named as the struct, scenario files, logs and Python name it: the physical
+    /// coefficients first, then the limits. Every other list of parameters derives from it.
+    #[rustfmt::skip]
+    pub const FIELDS: [ParamField; 23] = [
+        field!(a_psi, "kg·m²", "moment of inertia about the elevation axis a_ψ"),
+        field!(mgl, "N·m", "gravity torque at the horizontal m·g·l"),
+        field!(b_psi, "N·m·s/rad", "viscous friction in elevation B_ψ"),
+        field!(c_psi, "N·m", "Coulomb friction in elevation C_ψ"),
+        field!(k_g, "N·m·s/(rad·MU)", "gyroscopic coefficient k_G"),
+        field!(c_cf, "kg·m²", "centrifugal coefficient c_cf"),
+        field!(b_phi, "N·m·s/rad", "viscous friction in azimuth B_φ"),
+        field!(c_phi, "N·m", "Coulomb friction in azimuth C_φ"),
+        field!(a1, "N·m/MU²", "quadratic coefficient of the main propeller a₁"),
+        field!(b1, "N·m/MU", "linear coefficient of the main propeller b₁"),
+        field!(a2, "N·m/MU²", "quadratic coefficient of the tail propeller a₂"),
+        field!(b2, "N·m/MU", "linear coefficient of the tail propeller b₂"),
+        field!(t1, "s", "time constant of each of the main motor's two lags T₁"),
+        field!(t2, "s", "time constant of each of the tail motor's two lags T₂"),
+        field!(k_r, "N·m/MU", "DC gain of the main rotor's reaction torque on azimuth K"),
+        field!(t_z, "s", "zero time constant of the reaction torque T_z"),
+        field!(t_p, "s", "pole time constant of the reaction torque T_p"),
+        field!(u_max, "MU", "input saturation |u| ≤ u_max"),
+        field!(coulomb_band, "rad/s", "velocity band over which Coulomb friction's sign is smoothed"),
+        field!(psi_min, "rad", "lower elevation stop"),
+        field!(psi_max, "rad", "upper elevation stop"),
+        field!(phi_min, "rad", "lower azimuth stop"),
+        field!(phi_max, "rad", "upper azimuth stop"),
     ];
 
-    /// The physical coefficients, in the order of [`Params::PHYSICAL_NAMES`].
-    pub fn physical(&self) -> [f64; 17] {
-        let mut p = *self;
-        p.physical_mut().map(|f| *f)
+    /// Names of the physical coefficients, in the order [`Params::scaled`] uses.
+    pub const PHYSICAL_NAMES: [&'static str; Self::PHYSICAL] = {
+        let mut names = [""; Self::PHYSICAL];
+        let mut i = 0;
+        while i < Self::PHYSICAL {
+            names[i] = Self::FIELDS[i].name;
+            i += 1;
+        }
+        names
+    };
+
+    /// The field named `name`.
+    pub fn field(name: &str) -> Option<&'static ParamField> {
+        Self::FIELDS.iter().find(|f| f.name == name)
     }
 
-    fn physical_mut(&mut self) -> [&mut f64; 17] {
-        [
-            &mut self.a_psi,
-            &mut self.mgl,
-            &mut self.b_psi,
-            &mut self.c_psi,
-            &mut self.k_g,
-            &mut self.c_cf,
-            &mut self.b_phi,
-            &mut self.c_phi,
-            &mut self.a1,
-            &mut self.b1,
-            &mut self.a2,
-            &mut self.b2,
-            &mut self.t1,
-            &mut self.t2,
-            &mut self.k_r,
-            &mut self.t_z,
-            &mut self.t_p,
-        ]
+    /// The physical coefficients, in the order of [`Params::PHYSICAL_NAMES`].
+    pub fn physical(&self) -> [f64; Self::PHYSICAL] {
+        core::array::from_fn(|i| (Self::FIELDS[i].get)(self))
     }
 }
 
@@ -274,5 +313,43 @@ mod tests {
         for (p, name) in cases {
             assert_eq!(p.validate().unwrap_err().field(), name);
         }
+    }
+
+    #[test]
+    fn the_field_table_names_every_field_once_in_order() {
+        // The struct literal makes the compiler list every field; the table must set each one.
+        let mut p = Params::default();
+        for (i, f) in Params::FIELDS.iter().enumerate() {
+            (f.set)(&mut p, i as f64);
+            assert_eq!((f.get)(&p), i as f64, "{}", f.name);
+        }
+        let want = Params {
+            a_psi: 0.0,
+            mgl: 1.0,
+            b_psi: 2.0,
+            c_psi: 3.0,
+            k_g: 4.0,
+            c_cf: 5.0,
+            b_phi: 6.0,
+            c_phi: 7.0,
+            a1: 8.0,
+            b1: 9.0,
+            a2: 10.0,
+            b2: 11.0,
+            t1: 12.0,
+            t2: 13.0,
+            k_r: 14.0,
+            t_z: 15.0,
+            t_p: 16.0,
+            u_max: 17.0,
+            coulomb_band: 18.0,
+            psi_min: 19.0,
+            psi_max: 20.0,
+            phi_min: 21.0,
+            phi_max: 22.0,
+        };
+        assert_eq!(p, want);
+        assert_eq!(Params::PHYSICAL_NAMES[16], "t_p");
+        assert_eq!(Params::field("mgl").map(|f| f.unit), Some("N·m"));
     }
 }

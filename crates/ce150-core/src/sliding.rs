@@ -18,10 +18,9 @@ pub struct SlidingConfig {
     pub boundary_layer: f64,
 }
 
-/// The reaching term's shape, resolved once from α and the boundary layer.
+/// The reaching term k·f(σ), its shape resolved once from α and the boundary layer, with k
+/// folded into the coefficients where that saves a product.
 #[derive(Clone, Copy, Debug, PartialEq)]
-/// The reaching term k·f(σ), each with k folded into its coefficients where that saves a
-/// product.
 enum Law<S: Scalar> {
     /// k sign σ (α = ½, no layer).
     Sign,

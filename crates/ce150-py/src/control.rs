@@ -78,10 +78,11 @@ pub fn gains_from(kw: Option<&Bound<'_, PyDict>>) -> PyResult<[ce150_sim::gains:
         let value: f64 = v.extract().map_err(|_| {
             pyo3::exceptions::PyTypeError::new_err(format!("{key} must be a number"))
         })?;
-        let one = AXES
-            .iter()
-            .enumerate()
-            .find_map(|(i, a)| key.strip_prefix(a).and_then(|n| n.strip_prefix('_')).map(|n| (i, n)));
+        let one = AXES.iter().enumerate().find_map(|(i, a)| {
+            key.strip_prefix(a)
+                .and_then(|n| n.strip_prefix('_'))
+                .map(|n| (i, n))
+        });
         let (axes, name): (&[usize], &str) = match one {
             Some((0, n)) => (&[0], n),
             Some((_, n)) => (&[1], n),

@@ -1,6 +1,4 @@
-//! Python bindings of ce150: thin. Keyword arguments become core and sim structs; every number
-//! is computed by `ce150-core` / `ce150-sim`. The Python package `ce150` (in `python/`) wraps this
-//! private module `ce150._native`.
+#![doc = include_str!("../README.md")]
 
 use pyo3::prelude::*;
 

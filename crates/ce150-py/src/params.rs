@@ -17,41 +17,6 @@ type Items = Vec<(&'static str, f64)>;
 /// What `__reduce__` returns: a callable and its arguments.
 pub type Reduced<'py, A> = (Bound<'py, PyAny>, A);
 
-/// Every field: name, getter, setter.
-type Field = (&'static str, fn(&Params) -> f64, fn(&mut Params, f64));
-
-macro_rules! fields {
-    ($($f:ident),* $(,)?) => {
-        const FIELDS: &[Field] = &[$((stringify!($f), |p| p.$f, |p, v| p.$f = v)),*];
-    };
-}
-
-fields!(
-    a_psi,
-    mgl,
-    b_psi,
-    c_psi,
-    k_g,
-    c_cf,
-    b_phi,
-    c_phi,
-    a1,
-    b1,
-    a2,
-    b2,
-    t1,
-    t2,
-    k_r,
-    t_z,
-    t_p,
-    u_max,
-    coulomb_band,
-    psi_min,
-    psi_max,
-    phi_min,
-    phi_max,
-);
-
 impl PyParams {
     /// `params` or the defaults.
     pub fn or_default(p: Option<&PyParams>) -> Params {
@@ -68,8 +33,8 @@ impl PyParams {
         if let Some(kw) = overrides {
             for (k, v) in kw.iter() {
                 let name: String = k.extract()?;
-                let Some(f) = FIELDS.iter().find(|f| f.0 == name) else {
-                    let names: Vec<&str> = FIELDS.iter().map(|f| f.0).collect();
+                let Some(f) = Params::field(&name) else {
+                    let names: Vec<&str> = Params::FIELDS.iter().map(|f| f.name).collect();
                     return Err(errors::value(format!(
                         "unknown parameter `{name}` (parameters: {})",
                         names.join(", ")
@@ -78,134 +43,29 @@ impl PyParams {
                 let v: f64 = v.extract().map_err(|_| {
                     pyo3::exceptions::PyTypeError::new_err(format!("{name} must be a number"))
                 })?;
-                (f.2)(&mut p, v);
+                (f.set)(&mut p, v);
             }
         }
         p.validate().map_err(errors::config)?;
         Ok(Self(p))
     }
 
-    // One getter per parameter (model.md §3 names, SI units; documented on `Params`).
-    #[getter]
-    fn a_psi(&self) -> f64 {
-        self.0.a_psi
-    }
-
-    #[getter]
-    fn mgl(&self) -> f64 {
-        self.0.mgl
-    }
-
-    #[getter]
-    fn b_psi(&self) -> f64 {
-        self.0.b_psi
-    }
-
-    #[getter]
-    fn c_psi(&self) -> f64 {
-        self.0.c_psi
-    }
-
-    #[getter]
-    fn k_g(&self) -> f64 {
-        self.0.k_g
-    }
-
-    #[getter]
-    fn c_cf(&self) -> f64 {
-        self.0.c_cf
-    }
-
-    #[getter]
-    fn b_phi(&self) -> f64 {
-        self.0.b_phi
-    }
-
-    #[getter]
-    fn c_phi(&self) -> f64 {
-        self.0.c_phi
-    }
-
-    #[getter]
-    fn a1(&self) -> f64 {
-        self.0.a1
-    }
-
-    #[getter]
-    fn b1(&self) -> f64 {
-        self.0.b1
-    }
-
-    #[getter]
-    fn a2(&self) -> f64 {
-        self.0.a2
-    }
-
-    #[getter]
-    fn b2(&self) -> f64 {
-        self.0.b2
-    }
-
-    #[getter]
-    fn t1(&self) -> f64 {
-        self.0.t1
-    }
-
-    #[getter]
-    fn t2(&self) -> f64 {
-        self.0.t2
-    }
-
-    #[getter]
-    fn k_r(&self) -> f64 {
-        self.0.k_r
-    }
-
-    #[getter]
-    fn t_z(&self) -> f64 {
-        self.0.t_z
-    }
-
-    #[getter]
-    fn t_p(&self) -> f64 {
-        self.0.t_p
-    }
-
-    #[getter]
-    fn u_max(&self) -> f64 {
-        self.0.u_max
-    }
-
-    #[getter]
-    fn coulomb_band(&self) -> f64 {
-        self.0.coulomb_band
-    }
-
-    #[getter]
-    fn psi_min(&self) -> f64 {
-        self.0.psi_min
-    }
-
-    #[getter]
-    fn psi_max(&self) -> f64 {
-        self.0.psi_max
-    }
-
-    #[getter]
-    fn phi_min(&self) -> f64 {
-        self.0.phi_min
-    }
-
-    #[getter]
-    fn phi_max(&self) -> f64 {
-        self.0.phi_max
+    /// Any parameter by its name (`Params.names()`), SI units (documented on `ce150_core::Params`).
+    fn __getattr__(&self, name: &str) -> PyResult<f64> {
+        Params::field(name)
+            .map(|f| (f.get)(&self.0))
+            .ok_or_else(|| {
+                pyo3::exceptions::PyAttributeError::new_err(format!(
+                    "'Params' object has no attribute {name:?}"
+                ))
+            })
     }
 
     /// Every parameter by name.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for f in FIELDS {
-            d.set_item(f.0, (f.1)(&self.0))?;
+        for f in &Params::FIELDS {
+            d.set_item(f.name, (f.get)(&self.0))?;
         }
         Ok(d)
     }
@@ -213,7 +73,7 @@ impl PyParams {
     /// Names of every parameter.
     #[staticmethod]
     fn names() -> Vec<&'static str> {
-        FIELDS.iter().map(|f| f.0).collect()
+        Params::FIELDS.iter().map(|f| f.name).collect()
     }
 
     /// Trim inputs (u₁, u₂) in MU that hold `elevation` (rad) at rest.
@@ -227,25 +87,26 @@ impl PyParams {
     fn _from_items(items: Vec<(String, f64)>) -> PyResult<Self> {
         let mut p = Params::default();
         for (k, v) in items {
-            let f = FIELDS
-                .iter()
-                .find(|f| f.0 == k)
-                .ok_or_else(|| errors::value(format!("unknown parameter `{k}`")))?;
-            (f.2)(&mut p, v);
+            let f = Params::field(&k)
+                .ok_or_else(|| errors::value(format!("unknown parameter {k:?}")))?;
+            (f.set)(&mut p, v);
         }
         p.validate().map_err(errors::config)?;
         Ok(Self(p))
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, (Items,)>> {
-        let items = FIELDS.iter().map(|f| (f.0, (f.1)(&slf.get().0))).collect();
+        let items = Params::FIELDS
+            .iter()
+            .map(|f| (f.name, (f.get)(&slf.get().0)))
+            .collect();
         Ok((slf.get_type().getattr("_from_items")?, (items,)))
     }
 
     fn __repr__(&self) -> String {
-        let cells: Vec<String> = FIELDS
+        let cells: Vec<String> = Params::FIELDS
             .iter()
-            .map(|f| format!("{}={:?}", f.0, (f.1)(&self.0)))
+            .map(|f| format!("{}={:?}", f.name, (f.get)(&self.0)))
             .collect();
         format!("Params({})", cells.join(", "))
     }

@@ -29,9 +29,9 @@ impl PyScenario {
     /// A built-in name or a TOML file path, resolved as `ce150-sim` resolves its argument.
     #[staticmethod]
     fn resolve(name: std::path::PathBuf) -> PyResult<Self> {
-        let name = name.to_str().ok_or_else(|| {
-            errors::value(format!("scenario: {name:?} is not valid UTF-8"))
-        })?;
+        let name = name
+            .to_str()
+            .ok_or_else(|| errors::value(format!("scenario: {name:?} is not valid UTF-8")))?;
         ce150_sim::resolve(name)
             .map(Self)
             .map_err(|e| errors::value(e.to_string()))

@@ -2,7 +2,7 @@
 
 use crate::scenario::{Deviation, Disturbance, Program, Scenario, Sensor};
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
+use ce150_core::DEG;
 
 /// Gust amplitude of `paper-sim`, rad/s² on each component and axis. The paper's 10 is read
 /// as rad/s² by model.md; on the azimuth that is a_ψ·10 = 0.044 N·m at 0.5 rad/s, 70 % of the

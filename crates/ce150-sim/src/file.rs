@@ -15,10 +15,10 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::gains::{self, Gains};
-use crate::trace::AXES;
 use crate::scenario::{Disturbance, Initial, Program, Scenario, Segment};
+use crate::trace::AXES;
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
+use ce150_core::DEG;
 
 /// A scenario file that cannot be used, with where.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -1,7 +1,4 @@
-//! # ce150-sim
-//!
-//! Scenarios, metrics and the `ce150-sim` command-line tool around [`ce150_core`]: the core
-//! does the math, this crate does everything with time series, randomness and I/O.
+#![doc = include_str!("../README.md")]
 #![forbid(unsafe_code)]
 
 pub mod builtin;

@@ -140,22 +140,10 @@ fn message(s: &mut String, tr: &Trace, channels: &[&Channel], k: usize) {
 }
 
 fn params_map(p: &Params) -> BTreeMap<String, String> {
-    let mut m: BTreeMap<String, String> = Params::PHYSICAL_NAMES
+    Params::FIELDS
         .iter()
-        .zip(p.physical())
-        .map(|(n, v)| (n.to_string(), format!("{v:?}")))
-        .collect();
-    for (n, v) in [
-        ("u_max", p.u_max),
-        ("coulomb_band", p.coulomb_band),
-        ("psi_min", p.psi_min),
-        ("psi_max", p.psi_max),
-        ("phi_min", p.phi_min),
-        ("phi_max", p.phi_max),
-    ] {
-        m.insert(n.into(), format!("{v:?}"));
-    }
-    m
+        .map(|f| (f.name.to_string(), format!("{:?}", (f.get)(p))))
+        .collect()
 }
 
 /// Why [`write_mcap`] stopped.

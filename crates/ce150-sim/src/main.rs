@@ -418,7 +418,10 @@ fn sweep_csv(r: &SweepResult) -> String {
                     cells.extend(a.values().iter().map(|v| format!("{v:?}")));
                 }
             }
-            Err(_) => cells.extend(std::iter::repeat_n(String::new(), AXES.len() * METRICS.len())),
+            Err(_) => cells.extend(std::iter::repeat_n(
+                String::new(),
+                AXES.len() * METRICS.len(),
+            )),
         }
         out.push_str(&cells.join(","));
         out.push('\n');

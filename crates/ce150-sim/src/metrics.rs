@@ -33,8 +33,7 @@ pub struct AxisMetrics {
     pub saturated_time: f64,
 }
 
-/// Degrees to radians, for the displayed units.
-const DEG: f64 = std::f64::consts::PI / 180.0;
+use ce150_core::DEG;
 
 /// One metric: how logs, tables, CSV files and Python name, scale and print it.
 #[derive(Clone, Copy, Debug)]
@@ -63,8 +62,16 @@ pub fn set(m: &mut AxisMetrics, metric: &Metric, v: f64) {
 
 macro_rules! metric {
     ($field:ident, $name:literal, $unit:literal, $label:literal, $scale:expr, $decimals:literal, $desc:literal) => {
-        Metric { name: $name, unit: $unit, label: $label, scale: $scale, decimals: $decimals,
-            description: $desc, get: |m| m.$field, set: |m, v| m.$field = v }
+        Metric {
+            name: $name,
+            unit: $unit,
+            label: $label,
+            scale: $scale,
+            decimals: $decimals,
+            description: $desc,
+            get: |m| m.$field,
+            set: |m, v| m.$field = v,
+        }
     };
 }
 

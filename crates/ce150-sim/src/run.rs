@@ -72,10 +72,7 @@ pub fn run(
 }
 
 /// A run of every preset on `sc`, in the order of [`Preset::ALL`]; an error names the preset.
-pub fn compare(
-    sc: &Scenario,
-    cancel: Option<&AtomicBool>,
-) -> Result<Vec<Run>, (Preset, SimError)> {
+pub fn compare(sc: &Scenario, cancel: Option<&AtomicBool>) -> Result<Vec<Run>, (Preset, SimError)> {
     Preset::ALL
         .iter()
         .map(|&p| run(sc, Some(p), cancel).map_err(|e| (p, e)))

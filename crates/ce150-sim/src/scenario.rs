@@ -1,5 +1,5 @@
 //! What a scenario is: duration and rates, initial state, references, controller, disturbances,
-//! plant deviations and the sensor model. Built-in scenarios are made in code ([`crate::builtin`]),
+//! plant deviations and the sensor model. Built-in scenarios are made in code ([`mod@crate::builtin`]),
 //! others are read from TOML ([`crate::file`]); both end up as this one type.
 
 use ce150_core::{Params, Preset};

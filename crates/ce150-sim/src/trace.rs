@@ -187,6 +187,27 @@ pub fn topics() -> Vec<(&'static str, Vec<&'static Channel>)> {
     out
 }
 
+/// The channel table as docs/simulator.md shows it (Markdown, one row per channel).
+pub fn markdown_table() -> String {
+    let mut out =
+        String::from("| name | unit | topic | description |\n| --- | --- | --- | --- |\n");
+    for c in &CHANNELS {
+        let unit = if c.kind == Kind::Boolean {
+            "bool"
+        } else {
+            c.unit
+        };
+        let topic = c
+            .topic
+            .map_or("(log time)".to_string(), |t| format!("`{t}`"));
+        out.push_str(&format!(
+            "| `{}` | {unit} | {topic} | {} |\n",
+            c.name, c.description
+        ));
+    }
+    out
+}
+
 impl Trace {
     /// An empty trace with room for `n` samples.
     pub fn with_capacity(n: usize) -> Self {
@@ -226,6 +247,27 @@ impl Trace {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The docs' table is this table: regenerate it with
+    /// `CE150_BLESS=1 cargo test -p ce150-sim --lib docs_channel_table`.
+    #[test]
+    fn docs_channel_table_is_the_source_table() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/simulator.md");
+        let doc = std::fs::read_to_string(path).unwrap();
+        let (begin, end) = ("<!-- channels:begin -->\n", "<!-- channels:end -->");
+        let i = doc.find(begin).expect("begin marker") + begin.len();
+        let j = doc.find(end).expect("end marker");
+        if std::env::var_os("CE150_BLESS").is_some() {
+            let new = format!("{}{}{}", &doc[..i], markdown_table(), &doc[j..]);
+            std::fs::write(path, new).unwrap();
+            return;
+        }
+        assert_eq!(
+            &doc[i..j],
+            markdown_table(),
+            "docs/simulator.md's channel table differs from CHANNELS"
+        );
+    }
 
     #[test]
     fn names_are_unique_and_every_column_is_named_once() {

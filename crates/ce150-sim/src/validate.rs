@@ -23,7 +23,7 @@ impl std::fmt::Display for Invalid {
 
 impl std::error::Error for Invalid {}
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
+use ce150_core::DEG;
 
 fn bad(field: impl Into<String>, message: String) -> Invalid {
     Invalid {

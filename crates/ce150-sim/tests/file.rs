@@ -8,7 +8,7 @@ use std::path::Path;
 use ce150_sim::file;
 use ce150_sim::scenario::{Disturbance, Initial, Segment};
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
+use ce150_core::DEG;
 
 fn example() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/example.toml")
@@ -207,7 +207,10 @@ const CASES: &[(&str, &str, &[&str])] = &[
     (
         "duration = 1\n[controller]\npreset = \"pid\"\n[controller.elevation]\nk = 1\n",
         "5:5",
-        &["`controller.elevation.k`", "`k` is not a gain of the PID law"],
+        &[
+            "`controller.elevation.k`",
+            "`k` is not a gain of the PID law",
+        ],
     ),
     (
         "duration = 1\n[controller.elevation]\nkp = 1\n",

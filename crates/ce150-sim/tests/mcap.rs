@@ -81,9 +81,13 @@ fn a_run_log_has_every_topic_schema_sample_and_record() {
     let state = &per_topic["/state"];
     assert_eq!(state[0].1["elevation"], 0.0);
     let r = &per_topic["/reference"];
-    assert!((r[2000].1["elevation_reference"].as_f64().unwrap() - 40f64.to_radians()).abs() < 1e-12);
+    assert!(
+        (r[2000].1["elevation_reference"].as_f64().unwrap() - 40f64.to_radians()).abs() < 1e-12
+    );
     // The gust applied: 2 sin(0.5 t) + 2 sin(50 t) at t = 1 s.
-    let d = per_topic["/disturbance"][1000].1["elevation_disturbance"].as_f64().unwrap();
+    let d = per_topic["/disturbance"][1000].1["elevation_disturbance"]
+        .as_f64()
+        .unwrap();
     assert!(
         (d - (2.0 * 0.5f64.sin() + 2.0 * 50f64.sin())).abs() < 1e-12,
         "{d}"

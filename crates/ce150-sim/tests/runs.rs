@@ -9,7 +9,7 @@ use ce150_sim::scenario::{Disturbance, Program, Segment};
 use ce150_sim::sweep::{SweepConfig, run_range, sweep};
 use ce150_sim::{Scenario, builtin, metrics, simulate};
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
+use ce150_core::DEG;
 
 fn short(name: &str, duration: f64) -> Scenario {
     Scenario {

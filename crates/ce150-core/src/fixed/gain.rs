@@ -124,6 +124,7 @@ impl Gain {
 mod tests {
     use super::*;
     use crate::fixed::FRAC;
+    use crate::test_rng::XorShift64;
 
     fn exact(x: i32, g: Gain) -> i32 {
         let e = g.shift + 17;
@@ -131,18 +132,11 @@ mod tests {
         (p >> e).clamp(i32::MIN as i128, i32::MAX as i128) as i32
     }
 
-    fn rng(state: &mut u64) -> u64 {
-        *state ^= *state << 13;
-        *state ^= *state >> 7;
-        *state ^= *state << 17;
-        *state
-    }
-
     /// Every product is the exactly rounded (half up) and saturated m·2⁻ᵉ·x, for gains across
     /// the whole exponent range, both signs, and values across the whole word.
     #[test]
     fn the_product_is_the_rounded_exact_one() {
-        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rng = XorShift64::new(0x9e37_79b9_7f4a_7c15);
         let edges = [
             0,
             1,
@@ -156,7 +150,7 @@ mod tests {
         ];
         for i in 0..200_000u32 {
             let c = {
-                let r = rng(&mut s);
+                let r = rng.next_u64();
                 let mag = libm::ldexp(
                     1.0 + (r >> 11) as f64 / (1u64 << 53) as f64,
                     (r % 47) as i32 - 34,
@@ -170,7 +164,7 @@ mod tests {
             let x = if (i as usize) < edges.len() * 40 {
                 edges[i as usize % edges.len()]
             } else {
-                (rng(&mut s) as i32) >> (i % 32)
+                (rng.next_u64() as i32) >> (i % 32)
             };
             assert_eq!(
                 g.apply(I8F24::from_raw(x)).to_raw(),
@@ -184,9 +178,9 @@ mod tests {
     /// two, and the range ends where documented.
     #[test]
     fn a_gain_holds_its_value_to_the_stated_precision() {
-        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut rng = XorShift64::new(0x2545_f491_4f6c_dd1d);
         for _ in 0..20_000 {
-            let r = rng(&mut s);
+            let r = rng.next_u64();
             let c = libm::ldexp(
                 1.0 + (r >> 11) as f64 / (1u64 << 53) as f64,
                 (r % 47) as i32 - 33,

@@ -277,6 +277,7 @@ impl Scalar for I8F24 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::XorShift64;
 
     fn f(x: f64) -> I8F24 {
         I8F24::from_f64(x)
@@ -345,15 +346,10 @@ mod tests {
             }
         }
         // And random words of every magnitude.
-        let mut rng = 0x0123_4567_89ab_cdefu64;
+        let mut rng = XorShift64::new(0x0123_4567_89ab_cdef);
         for i in 0..200_000u32 {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            let (a, b) = (
-                (rng as i32) >> (i % 32),
-                ((rng >> 32) as i32) >> (i / 7 % 32),
-            );
+            let w = rng.next_u64();
+            let (a, b) = ((w as i32) >> (i % 32), ((w >> 32) as i32) >> (i / 7 % 32));
             let want = ((a as i128 * b as i128 + (1 << (FRAC - 1))) >> FRAC)
                 .clamp(i32::MIN as i128, i32::MAX as i128) as i32;
             assert_eq!(mul_halves(a, b), want, "halves: {a} × {b}");

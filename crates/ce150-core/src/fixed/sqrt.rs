@@ -118,9 +118,27 @@ pub(super) fn sqrt_scaled(r: u32) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::XorShift64;
 
     fn exact(r: u32) -> u32 {
         ((r as u64) << FRAC).isqrt() as u32
+    }
+
+    /// Every table entry re-derived from its documented formula, rounded exactly in integers:
+    /// ROOT[i] = round(√((i + ½)·2²⁴)) (entries below 32 repeat entry 32) and
+    /// RECIPROCAL[i] = round(2³⁰/ROOT[i]).
+    #[test]
+    fn the_tables_are_their_formulas() {
+        for i in 0..128 {
+            let j = (i as u64).max(32);
+            // N = (j + ½)·2²⁴: round(√N) = ⌈⌊√(4N)⌋/2⌉ (√N is never a half-integer).
+            let root = ((2 * j + 1) << 25).isqrt().div_ceil(2) as u16;
+            assert_eq!(ROOT[i], root, "ROOT[{i}]");
+            // round(2³⁰/r) = ⌊(2³¹ + r)/(2r)⌋.
+            let r = u64::from(root);
+            let reciprocal = (((1 << 31) + r) / (2 * r)) as u16;
+            assert_eq!(RECIPROCAL[i], reciprocal, "RECIPROCAL[{i}]");
+        }
     }
 
     /// The normalised domain [2²⁹, 2³¹), swept with a step that visits every table interval
@@ -143,11 +161,9 @@ mod tests {
                 }
             }
         }
-        let mut rng = 0x1234_5678_9abc_def0u64;
+        let mut rng = XorShift64::new(0x1234_5678_9abc_def0);
         for i in 0..200_000u32 {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
+            let w = rng.next_u64();
             let r = match i {
                 0 => 0,
                 1 => 1,
@@ -155,7 +171,7 @@ mod tests {
                 3 => 1 << 24,
                 4 => (1 << 30) - 1,
                 5 => 1 << 30,
-                _ => (rng as u32) >> (i % 32),
+                _ => (w as u32) >> (i % 32),
             } & 0x7FFF_FFFF;
             assert_eq!(sqrt_tabulated(r), exact(r), "{r}");
             assert_eq!(sqrt_scaled(r), exact(r), "{r}");

@@ -1,10 +1,8 @@
 //! The plant against model.md's sanity figures, RK4's convergence order, the stops and totality.
 
 use ce150_core::plant::{PHI, PHI_DOT, PSI, PSI_DOT, W1, X1};
-use ce150_core::{Params, Plant, PlantState};
+use ce150_core::{DEG, Params, Plant, PlantState};
 use nalgebra::Matrix2;
-
-const DEG: f64 = std::f64::consts::PI / 180.0;
 
 #[test]
 fn trim_holds_the_horizontal_at_rest() {

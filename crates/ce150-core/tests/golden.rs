@@ -7,18 +7,17 @@
 //! pure-Rust functions and no fused operations, so the table reproduces to the last bits on every
 //! target; 1e-9 leaves room for a compiler's different summation order only.
 //! Regenerate (after a deliberate change, stated in the commit) with
-//! `CE150_BLESS=1 cargo test --test golden`.
+//! `CE150_BLESS=1 cargo test -p ce150-core --test golden`.
 
 mod common;
 
-use ce150_core::{ControllerConfig, Params, Preset};
+use ce150_core::{ControllerConfig, DEG, Params, Preset};
 
 const PATH: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/tests/data/golden_actuator_aware.csv"
 );
 const TOL: f64 = 1e-9;
-use common::DEG;
 
 fn trajectory() -> Vec<[f64; 7]> {
     let p = Params::default();
