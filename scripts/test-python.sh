@@ -31,7 +31,10 @@ cargo build --release --quiet -p ce150-sim
 export CE150_SIM_BIN="$PWD/target/release/ce150-sim"
 
 echo "== stubtest"
-"$TEST_VENV/bin/python" -m mypy.stubtest ce150._native
+"$TEST_VENV/bin/python" -m mypy.stubtest ce150._native --allowlist python/stubtest-allowlist.txt
+
+echo "== ruff and mypy --strict"
+bash scripts/check-python-lint.sh "$TEST_VENV"
 
 echo "== pytest"
 # Run from outside the source tree so `import ce150` is the installed wheel.

@@ -4,6 +4,16 @@ The stepper and the simulator are the Rust crates ``ce150-core`` and ``ce150-sim
 drives them from numpy. Angles are in rad, times in s, commands in machine units (MU, ±1).
 """
 
+from ce150._api import (
+    CHANNELS,
+    Draw,
+    McapLog,
+    SimulationResult,
+    SweepResult,
+    read_mcap,
+    simulate,
+    sweep,
+)
 from ce150._native import (
     AXES,
     GAIN_NAMES,
@@ -16,16 +26,6 @@ from ce150._native import (
     Plant,
     Scenario,
     __version__,
-)
-from ce150._api import (
-    CHANNELS,
-    Draw,
-    McapLog,
-    SimulationResult,
-    SweepResult,
-    read_mcap,
-    simulate,
-    sweep,
 )
 from ce150.tune import TuneResult, tune
 

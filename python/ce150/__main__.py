@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import os
 import sys
+from typing import List
 
 import ce150
 from ce150 import plot
 
 
-def figures(outdir: str) -> list:
+def figures(outdir: str) -> List[str]:
+    """Writes the figures into `outdir` (created if need be); returns their paths."""
     os.makedirs(outdir, exist_ok=True)
-    written = []
+    written: List[str] = []
     for name in ("paper-sim", "rig"):
         results = {p: ce150.simulate(name, preset=p) for p in ce150.PRESETS}
         figs = {
@@ -30,7 +32,7 @@ def figures(outdir: str) -> list:
     return written
 
 
-def main(argv: list) -> int:
+def main(argv: List[str]) -> int:
     if len(argv) != 2 or argv[0] != "figures":
         print("usage: python -m ce150 figures OUTDIR", file=sys.stderr)
         return 2

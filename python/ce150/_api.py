@@ -54,7 +54,7 @@ class SimulationResult:
     table: str
 
     def __getattr__(self, name: str) -> np.ndarray:
-        arrays = self.__dict__.get("arrays", {})
+        arrays: Dict[str, np.ndarray] = self.__dict__.get("arrays", {})
         if name in arrays:
             return arrays[name]
         raise AttributeError(f"'SimulationResult' has no attribute '{name}'")
@@ -137,7 +137,7 @@ class SweepResult:
     def worst(self) -> Optional[Draw]:
         """The successful draw ``ce150-sim sweep`` calls worst (largest IAE, both axes)."""
         ok = [d for d in self.draws if d.metrics is not None]
-        i = _native.worst([d.metrics for d in ok])
+        i = _native.worst([d.metrics for d in ok if d.metrics is not None])
         return None if i is None else ok[i]
 
     @property
@@ -182,6 +182,8 @@ def sweep(
     """
     if not isinstance(n, int) or isinstance(n, bool):
         raise TypeError(f"n: expected an int, got {type(n).__name__}")
+    if n < 1:
+        raise ValueError(f"n must be at least 1 (got {n})")
     sc = _scenario(scenario)
     p = preset if preset is not None else sc.preset
     # Checks n, the uncertainty and the scenario as ``ce150-sim sweep`` does, before any work.
@@ -263,10 +265,7 @@ def read_mcap(path: Union[str, "os.PathLike[str]"]) -> McapLog:
     except Exception as e:  # the mcap package's own errors: a damaged or foreign file
         raise ValueError(f"{name!r} is not a readable MCAP log: {type(e).__name__}: {e}") from e
     topics = {
-        t: {
-            k: np.array(v, dtype=np.uint64 if k == "log_time" else None)
-            for k, v in cols.items()
-        }
+        t: {k: np.array(v, dtype=np.uint64 if k == "log_time" else None) for k, v in cols.items()}
         for t, cols in columns.items()
     }
     return McapLog(topics, metadata)

@@ -62,7 +62,9 @@ class Params:
 class Plant:
     """The CE150 plant (ψ, ψ̇, φ, φ̇, x₁, ω₁, x₂, ω₂, x_r)."""
 
-    def __new__(cls, params: Optional[Params] = None, state: Optional[npt.NDArray[np.float64]] = None) -> "Plant": ...
+    def __new__(
+        cls, params: Optional[Params] = None, state: Optional[npt.NDArray[np.float64]] = None
+    ) -> "Plant": ...
     @property
     def state(self) -> npt.NDArray[np.float64]: ...
     @state.setter
@@ -80,7 +82,10 @@ class Plant:
         disturbance: Optional[npt.NDArray[np.float64]] = None,
     ) -> npt.NDArray[np.float64]: ...
     def derivatives(
-        self, state: npt.NDArray[np.float64], u: Tuple[float, float], d: Optional[Tuple[float, float]] = None
+        self,
+        state: npt.NDArray[np.float64],
+        u: Tuple[float, float],
+        d: Optional[Tuple[float, float]] = None,
     ) -> npt.NDArray[np.float64]: ...
 
 @final
@@ -96,7 +101,11 @@ class Controller:
     """The two-axis cascade controller of a preset."""
 
     def __new__(
-        cls, preset: str = "paper", dt: float = 1e-3, params: Optional[Params] = None, **gains: float
+        cls,
+        preset: str = "paper",
+        dt: float = 1e-3,
+        params: Optional[Params] = None,
+        **gains: float,
     ) -> "Controller": ...
     def reset(
         self, elevation: float = 0.0, azimuth: float = 0.0, u1: float = 0.0, u2: float = 0.0

@@ -4,7 +4,7 @@ estimate, and a sweep's metric distributions. Angles are drawn in degrees."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Dict, Mapping, Sequence, Tuple
 
 import numpy as np
 
@@ -13,10 +13,13 @@ if TYPE_CHECKING:
 
     from ce150._api import SimulationResult, SweepResult
 
-_AXES = (("psi", "elevation ψ"), ("phi", "azimuth φ"))
+# The arrays drawn: per axis `{axis}`, `{axis}_reference`, `{axis}_disturbance` and
+# `{axis}_disturbance_estimate`, and `u1`, `u2`; the axis names are those of `metrics`.
+_AXES = (("elevation", "elevation ψ"), ("azimuth", "azimuth φ"))
 
 
-def _figure(rows: int, cols: int, **kw):  # type: ignore[no-untyped-def]
+def _figure(rows: int, cols: int, **kw: Any) -> "Tuple[Figure, Any]":
+    """A figure and its rows × cols grid of axes (a 2-D array), drawn without a display."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -33,10 +36,11 @@ def responses(results: "Mapping[str, SimulationResult]", *, title: str = "") -> 
     first = next(iter(results.values()))
     for row, (k, label) in enumerate(_AXES):
         ax, ex = axs[row]
-        ax.plot(first.t, np.degrees(first.arrays[f"{k}_ref"]), "k--", lw=1, label="reference")
+        ref = first.arrays[f"{k}_reference"]
+        ax.plot(first.t, np.degrees(ref), "k--", lw=1, label="reference")
         for name, r in results.items():
             ax.plot(r.t, np.degrees(r.arrays[k]), lw=1, label=name)
-            ex.plot(r.t, np.degrees(r.arrays[k] - r.arrays[f"{k}_ref"]), lw=1, label=name)
+            ex.plot(r.t, np.degrees(r.arrays[k] - r.arrays[f"{k}_reference"]), lw=1, label=name)
         ax.set_ylabel(f"{label} [°]")
         ex.set_ylabel(f"error {label} [°]")
         ax.grid(alpha=0.3)
@@ -73,7 +77,13 @@ def disturbance(result: "SimulationResult", *, title: str = "") -> "Figure":
     for row, (k, label) in enumerate(_AXES):
         ax = axs[row][0]
         ax.plot(result.t, result.arrays[f"{k}_disturbance"], lw=0.8, label="applied")
-        ax.plot(result.t, -result.arrays[f"{k}_disturbance_estimate"], lw=0.8, label="estimate, −τ̂_dis/a_N (all of the generalised disturbance: gravity, coupling, model error)")
+        ax.plot(
+            result.t,
+            -result.arrays[f"{k}_disturbance_estimate"],
+            lw=0.8,
+            label="estimate, −τ̂_dis/a_N (all of the generalised disturbance: gravity, coupling, "
+            "model error)",
+        )
         ax.set_ylabel(f"{label} [rad/s²]")
         ax.grid(alpha=0.3)
     axs[0][0].legend(loc="upper right", fontsize="small")
@@ -90,8 +100,12 @@ def sweep_distribution(
 ) -> "Figure":
     """Histograms of metrics over a sweep's draws, per axis, with median and 95th percentile."""
     fig, axs = _figure(2, len(metrics), figsize=(4 * len(metrics), 6), layout="constrained")
-    units = {"iae": ("°·s", np.degrees), "sse_max": ("°", np.degrees), "sse_mean": ("°", np.degrees)}
-    for row, axis in enumerate(("elevation", "azimuth")):
+    units: Dict[str, Tuple[str, Callable[[Any], Any]]] = {
+        "iae": ("°·s", np.degrees),
+        "sse_max": ("°", np.degrees),
+        "sse_mean": ("°", np.degrees),
+    }
+    for row, (axis, _label) in enumerate(_AXES):
         for col, m in enumerate(metrics):
             ax = axs[row][col]
             unit, conv = units.get(m, ("", lambda v: v))
@@ -104,6 +118,7 @@ def sweep_distribution(
     axs[0][0].legend(fontsize="small")
     fig.suptitle(
         title
-        or f"{result.scenario.name} ({result.preset}): {len(result.draws)} draws, ±{100 * result.uncertainty:.0f} %"
+        or f"{result.scenario.name} ({result.preset}): {len(result.draws)} draws, "
+        f"±{100 * result.uncertainty:.0f} %"
     )
     return fig

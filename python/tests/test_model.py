@@ -85,7 +85,9 @@ def test_plant_matches_a_scipy_integration_of_model_md():
         x = sol.y[:, -1]
     ref = np.array(ref)
     # The comparison is valid only off the stops.
-    assert np.all(np.abs(ref[:, 0]) < math.radians(44)) and np.all(np.abs(ref[:, 2]) < math.radians(129))
+    assert np.all(np.abs(ref[:, 0]) < math.radians(44)) and np.all(
+        np.abs(ref[:, 2]) < math.radians(129)
+    )
     assert np.ptp(ref[:, 0]) > math.radians(2), "the run must exercise the dynamics"
     err = np.abs(ours - ref).max(axis=0)
     # RK4 at 1 ms: fourth-order local error, far below these bounds.
@@ -133,7 +135,7 @@ def test_observer_follows_transfer_function_35():
         est = np.array([dob.step(q[k], 0.0)[0] for k in range(n)])
         _, h = signal.freqresp(signal.lti([l1], [1.0, l2, l1]), [w])
         tail = t > t[-1] - 4 * 2 * math.pi / w
-        c = 2 * np.mean(est[tail] * np.sin(w * t[tail]))
+        c = 2 * np.mean(est[tail] * d[tail])
         s = 2 * np.mean(est[tail] * np.cos(w * t[tail]))
         got = complex(c, s)
         assert abs(abs(got) - abs(h[0])) < 0.02 * abs(h[0]), (l1, l2, w, got, h[0])

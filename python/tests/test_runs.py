@@ -18,10 +18,12 @@ import ce150
 def test_simulate_is_the_cli_bit_for_bit(cli, tmp_path):
     out = subprocess.run(
         [cli, "run", "rig", "--out", str(tmp_path / "cli.mcap")],
-        capture_output=True, text=True, check=True,
+        capture_output=True,
+        text=True,
+        check=True,
     )
     r = ce150.simulate("rig")
-    table = "".join(l + "\n" for l in out.stdout.splitlines() if l.startswith("|"))
+    table = "".join(line + "\n" for line in out.stdout.splitlines() if line.startswith("|"))
     assert r.table == table
     log = ce150.read_mcap(tmp_path / "cli.mcap")
     st = log["/state"]
@@ -38,8 +40,10 @@ def test_simulate_is_the_cli_bit_for_bit(cli, tmp_path):
     assert log["/metrics"]["elevation_iae"][0] == r.metrics["elevation"]["iae"]
     assert np.array_equal(st["log_time"], np.round(r.t * 1e9).astype(np.uint64))
     # Schemas as the mcap package sees them: jsonschema, and each message has every field.
-    from mcap.reader import make_reader
     import json
+
+    from mcap.reader import make_reader
+
     with open(tmp_path / "cli.mcap", "rb") as f:
         summary = make_reader(f).get_summary()
     assert summary.statistics.message_count == 6 * 61_000 + 1
@@ -56,7 +60,15 @@ def test_to_mcap_round_trips_and_keeps_existing_files(tmp_path):
     r = ce150.simulate("nominal", duration=5.0)
     path = r.to_mcap(tmp_path / "a.mcap")
     log = ce150.read_mcap(path)
-    assert set(log.topics) == {"/state", "/measurement", "/reference", "/command", "/controller", "/disturbance", "/metrics"}
+    assert set(log.topics) == {
+        "/state",
+        "/measurement",
+        "/reference",
+        "/command",
+        "/controller",
+        "/disturbance",
+        "/metrics",
+    }
     for topic, field, arr in [
         ("/state", "azimuth_rate", r.azimuth_rate),
         ("/reference", "elevation_reference_smoothed", r.elevation_reference_smoothed),
@@ -156,15 +168,19 @@ def test_sweeps_give_the_same_numbers_in_process_and_through_executors():
     assert pickle.loads(pickle.dumps(here)).draws == here.draws
     with pytest.raises(ValueError, match="uncertainty"):
         ce150.sweep(sc, 3, uncertainty=2.0)
-    with pytest.raises(ValueError, match="draw count must be in"):
+    with pytest.raises(ValueError, match="n must be at least 1"):
         ce150.sweep(sc, 0)
+    with pytest.raises(ValueError, match="draw count must be in 1..=10000000"):
+        ce150.sweep(sc, 10_000_001)
 
 
 def test_a_sweep_through_a_dask_cluster_matches():
     distributed = pytest.importorskip("dask.distributed")
     sc = ce150.Scenario.builtin("paper-sim").replace(duration=3.0)
     here = ce150.sweep(sc, 8, seed=9)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
         with distributed.Client(cluster) as client:
             remote = ce150.sweep(sc, 8, seed=9, executor=client.get_executor(), chunk_size=3)
     assert _strip(remote.draws) == _strip(here.draws)
@@ -173,11 +189,17 @@ def test_a_sweep_through_a_dask_cluster_matches():
 def test_figures_are_written(tmp_path):
     out = subprocess.run(
         [sys.executable, "-m", "ce150", "figures", str(tmp_path)],
-        capture_output=True, text=True, check=True,
+        capture_output=True,
+        text=True,
+        check=True,
     )
     names = sorted(os.listdir(tmp_path))
     assert names == sorted(
-        [f"{s}-{k}.png" for s in ("paper-sim", "rig") for k in ("responses", "commands", "disturbance")]
+        [
+            f"{s}-{k}.png"
+            for s in ("paper-sim", "rig")
+            for k in ("responses", "commands", "disturbance")
+        ]
         + ["paper-sim-sweep.png"]
     ), out.stdout
     for n in names:

@@ -30,7 +30,7 @@ def test_the_stubs_export_exactly_what_the_native_module_has():
 def test_simulate_returns_every_channel_with_its_dtype_and_no_other():
     r = ce150.simulate("nominal", duration=0.5)
     assert list(r.arrays) == [c[0] for c in _native.CHANNELS]
-    for name, (unit, topic, kind, description) in ce150.CHANNELS.items():
+    for name, (_unit, topic, kind, description) in ce150.CHANNELS.items():
         a = r.arrays[name]
         assert a.dtype == np.dtype(kind), name
         assert a.shape == (500,), name
@@ -47,7 +47,7 @@ def test_simulate_returns_every_channel_with_its_dtype_and_no_other():
 
 def test_every_gain_of_the_table_is_accepted_by_its_law_and_rejected_by_the_other():
     assert ce150.GAIN_NAMES == [g[0] for g in _native.GAINS]
-    for name, unit, law, description in _native.GAINS:
+    for name, _unit, law, _description in _native.GAINS:
         value = {"alpha": 0.75, "boundary_layer": 0.5}.get(name, 1.0)
         smc, pid = "actuator-aware", "pid"
         for preset, has in [(smc, law in (None, "DOB-SMC")), (pid, law in (None, "PID"))]:

@@ -38,9 +38,12 @@ impl PyObserver {
 
     /// One sample: position `q` (rad) now, acceleration `u_acc` (rad/s²) applied over the
     /// sample. Returns (disturbance, velocity): τ̂_dis/a_N (paper sign, q̈ = u_acc − d) and v̂.
-    fn step(&mut self, q: f64, u_acc: f64) -> (f64, f64) {
+    fn step(&mut self, q: f64, u_acc: f64) -> PyResult<(f64, f64)> {
+        // Checked here as `reset` checks: a non-finite sample would poison every later estimate.
+        let q = arrays::finite(q, "q")?;
+        let u_acc = arrays::finite(u_acc, "u_acc")?;
         let e = self.dob.step(&mut self.state, q, u_acc);
-        (e.disturbance, e.velocity)
+        Ok((e.disturbance, e.velocity))
     }
 
     /// Restart at rest at `q` with estimate `disturbance`.

@@ -41,7 +41,13 @@ impl PyParams {
                     )));
                 };
                 let v: f64 = v.extract().map_err(|_| {
-                    pyo3::exceptions::PyTypeError::new_err(format!("{name} must be a number"))
+                    if v.is_instance_of::<pyo3::types::PyInt>() {
+                        errors::value(format!(
+                            "{name} must be a finite number (got an int too large for a float)"
+                        ))
+                    } else {
+                        pyo3::exceptions::PyTypeError::new_err(format!("{name} must be a number"))
+                    }
                 })?;
                 (f.set)(&mut p, v);
             }

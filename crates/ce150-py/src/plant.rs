@@ -144,6 +144,9 @@ impl PyPlant {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = state_from(state, "state")?;
         let d = d.unwrap_or((0.0, 0.0));
+        for (v, n) in [(u.0, "u[0]"), (u.1, "u[1]"), (d.0, "d[0]"), (d.1, "d[1]")] {
+            arrays::finite(v, n)?;
+        }
         let dx = self.plant.derivatives(&x, [u.0, u.1], [d.0, d.1]);
         Ok(dx.as_slice().to_vec().into_pyarray(py))
     }

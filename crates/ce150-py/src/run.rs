@@ -129,6 +129,11 @@ pub fn write_mcap(
     preset: Option<&str>,
     force: bool,
 ) -> PyResult<PathBuf> {
+    if path.as_os_str().as_encoded_bytes().contains(&0) {
+        return Err(errors::value(
+            "path: embedded null character (as open() rejects it)",
+        ));
+    }
     let sc = scenario.0.clone();
     let p = preset_of(&sc, preset)?;
     let mut tr = Trace::default();

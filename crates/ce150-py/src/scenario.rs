@@ -13,6 +13,20 @@ use crate::errors;
 #[derive(Clone, PartialEq)]
 pub struct PyScenario(pub Scenario);
 
+/// A seed: an int (`TypeError` otherwise) in 0..2⁶⁴ (`ValueError` otherwise).
+fn seed(key: &str, v: &Bound<'_, PyAny>) -> PyResult<u64> {
+    if !v.is_instance_of::<pyo3::types::PyInt>() || v.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{key} must be an int"
+        )));
+    }
+    v.extract::<u64>().map_err(|_| {
+        errors::value(format!(
+            "{key} must be in 0..=18446744073709551615 (got {v})"
+        ))
+    })
+}
+
 #[pymethods]
 impl PyScenario {
     /// The built-in scenario `name` (see `builtins()`).
@@ -46,6 +60,14 @@ impl PyScenario {
     /// A TOML scenario file; errors name file, line and column.
     #[staticmethod]
     fn load(path: std::path::PathBuf) -> PyResult<Self> {
+        // A path that cannot be opened is an OSError of the usual kind, as open() raises it.
+        let meta = std::fs::metadata(&path).map_err(PyErr::from)?;
+        if meta.is_dir() {
+            return Err(pyo3::exceptions::PyIsADirectoryError::new_err(format!(
+                "{}: is a directory, not a scenario file",
+                path.display()
+            )));
+        }
         ce150_sim::file::load(&path)
             .map(Self)
             .map_err(|e| errors::value(e.to_string()))
@@ -87,8 +109,8 @@ impl PyScenario {
                     "preset" => sc.preset = preset_from(&v.extract::<String>()?)?,
                     "delay" => sc.delay = v.extract()?,
                     "uncertainty" => sc.deviation.uniform = num()?,
-                    "plant_seed" => sc.deviation.seed = v.extract()?,
-                    "sensor_seed" => sc.sensor.seed = v.extract()?,
+                    "plant_seed" => sc.deviation.seed = seed(&key, &v)?,
+                    "sensor_seed" => sc.sensor.seed = seed(&key, &v)?,
                     "noise_deg" => sc.sensor.noise_std = num()?.to_radians(),
                     "gains" => {
                         let d = v.cast::<PyDict>().map_err(|_| {
