@@ -38,7 +38,11 @@ pub fn float64(
         )));
     }
     let ro: PyReadonlyArrayDyn<'_, f64> = arr.readonly();
-    let values: Vec<f64> = ro.as_array().iter().copied().collect();
+    let view = ro.as_array();
+    // A broadcast view can stand for far more elements than memory holds: a MemoryError, not
+    // an abort of the interpreter.
+    let mut values = buffer(view.len(), name)?;
+    values.extend(view.iter().copied());
     if let Some(i) = values.iter().position(|v| !v.is_finite()) {
         return Err(PyValueError::new_err(format!(
             "{name}: element {i} is {} (every value must be finite)",
@@ -46,6 +50,15 @@ pub fn float64(
         )));
     }
     Ok((shape, values))
+}
+
+/// An empty vector with room for `n` values, or a `MemoryError` naming `name` (never an abort).
+pub fn buffer(n: usize, name: &str) -> PyResult<Vec<f64>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(format!("{name}: {n} values do not fit in memory"))
+    })?;
+    Ok(v)
 }
 
 /// A finite float argument.

@@ -197,7 +197,7 @@ impl PyController {
 
     /// Smoothed references of the last step, rad.
     #[getter]
-    fn q_ref(&self) -> (f64, f64) {
+    fn reference_smoothed(&self) -> (f64, f64) {
         (self.last.axes[0].q_ref, self.last.axes[1].q_ref)
     }
 

@@ -105,7 +105,11 @@ impl PyPlant {
                 }
                 d
             }
-            None => vec![0.0; 2 * n],
+            None => {
+                let mut d = arrays::buffer(2 * n, "disturbance")?;
+                d.resize(2 * n, 0.0);
+                d
+            }
         };
         if !(dt.is_finite() && dt > 0.0 && dt <= 0.1) {
             return Err(errors::value(format!(
@@ -114,8 +118,12 @@ impl PyPlant {
         }
         let plant = self.plant;
         let mut x = self.state;
+        let rows = n
+            .checked_add(1)
+            .and_then(|r| r.checked_mul(9))
+            .unwrap_or(usize::MAX);
+        let mut out = arrays::buffer(rows, "the result")?;
         let out = py.detach(move || {
-            let mut out = Vec::with_capacity(9 * (n + 1));
             out.extend_from_slice(x.as_slice());
             for k in 0..n {
                 plant.step(

@@ -91,23 +91,43 @@ impl PyScenario {
         if let Some(kw) = overrides {
             for (k, v) in kw.iter() {
                 let key: String = k.extract()?;
-                let num = || -> PyResult<f64> {
-                    v.extract().map_err(|_| {
-                        pyo3::exceptions::PyTypeError::new_err(format!("{key} must be a number"))
-                    })
+                let type_error = |what: &str| {
+                    pyo3::exceptions::PyTypeError::new_err(format!(
+                        "{key} must be {what} (got {})",
+                        v.get_type()
+                            .name()
+                            .map_or_else(|_| "?".to_string(), |n| n.to_string())
+                    ))
                 };
+                // bool is an int in Python; a flag given for a number is a mistake.
+                let is_bool = v.is_instance_of::<pyo3::types::PyBool>();
+                let num = || -> PyResult<f64> {
+                    if is_bool {
+                        return Err(type_error("a number"));
+                    }
+                    v.extract().map_err(|_| type_error("a number"))
+                };
+                let text = || -> PyResult<String> { v.extract().map_err(|_| type_error("a str")) };
                 match key.as_str() {
-                    "name" => sc.name = v.extract()?,
-                    "description" => sc.description = v.extract()?,
+                    "name" => sc.name = text()?,
+                    "description" => sc.description = text()?,
                     "duration" => sc.duration = num()?,
                     "dt" => sc.dt = num()?,
                     "substeps" => {
+                        if is_bool || !v.is_instance_of::<pyo3::types::PyInt>() {
+                            return Err(type_error("an int"));
+                        }
                         sc.substeps = v
                             .extract()
                             .map_err(|_| errors::value("substeps must be an integer in 1..=1000"))?
                     }
-                    "preset" => sc.preset = preset_from(&v.extract::<String>()?)?,
-                    "delay" => sc.delay = v.extract()?,
+                    "preset" => sc.preset = preset_from(&text()?)?,
+                    "delay" => {
+                        if !is_bool {
+                            return Err(type_error("a bool"));
+                        }
+                        sc.delay = v.extract()?;
+                    }
                     "uncertainty" => sc.deviation.uniform = num()?,
                     "plant_seed" => sc.deviation.seed = seed(&key, &v)?,
                     "sensor_seed" => sc.sensor.seed = seed(&key, &v)?,

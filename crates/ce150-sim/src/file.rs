@@ -32,12 +32,33 @@ pub struct FileError {
 }
 
 impl std::fmt::Display for FileError {
+    /// One line whatever the file holds: control characters in the file name or the message
+    /// (a key or value the file wrote) are shown escaped.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (file, message) = (one_line(&self.file), one_line(&self.message));
         match self.position {
-            Some((l, c)) => write!(f, "{}:{l}:{c}: {}", self.file, self.message),
-            None => write!(f, "{}: {}", self.file, self.message),
+            Some((l, c)) => write!(f, "{file}:{l}:{c}: {message}"),
+            None => write!(f, "{file}: {message}"),
         }
     }
+}
+
+/// `s` with every control character escaped (`\n`, `\u{1b}`), so it prints on one line and
+/// cannot inject lines into a log that parses errors.
+pub fn one_line(s: &str) -> std::borrow::Cow<'_, str> {
+    if !s.chars().any(char::is_control) {
+        return s.into();
+    }
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect::<String>()
+        .into()
 }
 
 impl std::error::Error for FileError {}
@@ -71,8 +92,8 @@ struct FileAxes<T> {
 #[serde(deny_unknown_fields)]
 struct FileInitial {
     state: Spanned<String>,
-    psi_deg: Option<Spanned<f64>>,
-    phi_deg: Option<Spanned<f64>>,
+    elevation_deg: Option<Spanned<f64>>,
+    azimuth_deg: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -112,8 +133,8 @@ struct FileDisturbance {
 struct FilePlant {
     uniform: Option<Spanned<f64>>,
     seed: Option<u64>,
-    coulomb_psi: Option<Spanned<f64>>,
-    coulomb_phi: Option<Spanned<f64>>,
+    coulomb_elevation: Option<Spanned<f64>>,
+    coulomb_azimuth: Option<Spanned<f64>>,
     deviation: Option<BTreeMap<Spanned<String>, Spanned<f64>>>,
 }
 
@@ -125,14 +146,34 @@ struct FileSensor {
     seed: Option<u64>,
 }
 
-/// Reads a scenario file.
+/// Largest scenario file read, bytes: far above any real one (the example is 3 KB), far below
+/// what could exhaust memory.
+pub const MAX_FILE_BYTES: u64 = 4 << 20;
+
+/// Reads a scenario file: a regular file (a FIFO or device is refused before it is opened, so
+/// nothing blocks and nothing is read without bound) of at most [`MAX_FILE_BYTES`].
 pub fn load(path: &Path) -> Result<Scenario, FileError> {
+    use std::io::Read as _;
     let name = path.display().to_string();
-    let src = std::fs::read(path).map_err(|e| FileError {
+    let fail = |message: String| FileError {
         file: name.clone(),
         position: None,
-        message: format!("cannot read: {e}"),
-    })?;
+        message,
+    };
+    let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    if !meta.is_file() {
+        return Err(fail("not a regular file".into()));
+    }
+    let mut src = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_FILE_BYTES + 1).read_to_end(&mut src))
+        .map_err(|e| fail(format!("cannot read: {e}")))?;
+    if src.len() as u64 > MAX_FILE_BYTES {
+        return Err(fail(format!(
+            "larger than {} MiB; not a scenario file",
+            MAX_FILE_BYTES >> 20
+        )));
+    }
     let src = String::from_utf8(src).map_err(|e| FileError {
         file: name.clone(),
         position: None,
@@ -217,7 +258,7 @@ impl Reader<'_> {
                 self.error(
                     Some(b.span()),
                     format!(
-                        "unknown base scenario `{}` (built-in: {})",
+                        "unknown base scenario {:?} (built-in: {})",
                         b.get_ref(),
                         crate::builtin::NAMES.join(", ")
                     ),
@@ -301,19 +342,19 @@ impl Reader<'_> {
         self.note("initial", i);
         let v = i.get_ref();
         let phi = v
-            .phi_deg
+            .azimuth_deg
             .as_ref()
-            .map_or(0.0, |p| self.num("initial.phi_deg", p))
+            .map_or(0.0, |p| self.num("initial.azimuth_deg", p))
             * DEG;
         match v.state.get_ref().as_str() {
             "trimmed" => {
-                let psi = v.psi_deg.as_ref().map_or(0.0, |p| self.num("initial.psi_deg", p)) * DEG;
+                let psi = v.elevation_deg.as_ref().map_or(0.0, |p| self.num("initial.elevation_deg", p)) * DEG;
                 Ok(Initial::Trimmed { psi, phi })
             }
-            "rest" => match &v.psi_deg {
+            "rest" => match &v.elevation_deg {
                 Some(p) => Err(self.error(
                     Some(p.span()),
-                    "`initial.psi_deg` does not apply to state \"rest\" (it rests on the lower stop)".into(),
+                    "`initial.elevation_deg` does not apply to state \"rest\" (it rests on the lower stop)".into(),
                 )),
                 None => Ok(Initial::Rest { phi }),
             },
@@ -482,7 +523,7 @@ impl Reader<'_> {
                 self.error(
                     Some(p.span()),
                     format!(
-                        "unknown preset \"{}\" (presets: {})",
+                        "unknown preset {:?} (presets: {})",
                         p.get_ref(),
                         names.join(", ")
                     ),
@@ -497,7 +538,7 @@ impl Reader<'_> {
                 if !g.set(k.get_ref(), *v.get_ref()) {
                     return Err(self.error(
                         Some(k.span()),
-                        format!("unknown gain `{path}` (gains: {})", gains::names()),
+                        format!("unknown gain {path:?} (gains: {})", gains::names()),
                     ));
                 }
                 self.note(path, v);
@@ -514,11 +555,11 @@ impl Reader<'_> {
         if let Some(seed) = p.seed {
             sc.deviation.seed = seed;
         }
-        if let Some(c) = &p.coulomb_psi {
-            sc.coulomb[0] = self.num("plant.coulomb_psi", c);
+        if let Some(c) = &p.coulomb_elevation {
+            sc.coulomb[0] = self.num("plant.coulomb_elevation", c);
         }
-        if let Some(c) = &p.coulomb_phi {
-            sc.coulomb[1] = self.num("plant.coulomb_phi", c);
+        if let Some(c) = &p.coulomb_azimuth {
+            sc.coulomb[1] = self.num("plant.coulomb_azimuth", c);
         }
         for (k, v) in p.deviation.iter().flatten() {
             let Some(i) = Params::PHYSICAL_NAMES.iter().position(|n| n == k.get_ref()) else {

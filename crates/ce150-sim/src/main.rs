@@ -1,8 +1,9 @@
 //! `ce150-sim`: run scenarios (built-in or TOML), compare the controller presets, sweep over
 //! parameter draws, and write MCAP logs.
 
-use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write as _};
+use std::path::Path;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -40,29 +41,52 @@ enum Failure {
     Runtime(String),
     /// Interrupted: exit 130.
     Cancelled(String),
+    /// Standard output was closed (a pipe whose reader went away): exit 141 without a word,
+    /// as Unix tools do; every file was committed before anything was printed.
+    BrokenPipe,
 }
 
-use Failure::{Cancelled, Runtime, Usage};
+use Failure::{BrokenPipe, Cancelled, Runtime, Usage};
 
 fn main() -> ExitCode {
     let _ = ctrlc::set_handler(|| CANCEL.store(true, Ordering::SeqCst));
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(Usage(msg)) => {
-            eprintln!("ce150-sim: {msg}");
-            ExitCode::from(2)
-        }
-        Err(Runtime(msg)) => {
-            eprintln!("ce150-sim: {msg}");
-            ExitCode::from(1)
-        }
-        Err(Cancelled(msg)) => {
-            eprintln!("ce150-sim: {msg}");
-            ExitCode::from(130)
-        }
+    // Arguments that are not Unicode are an error naming them, not a panic.
+    let args: Result<Vec<String>, _> = std::env::args_os()
+        .skip(1)
+        .map(|a| a.into_string())
+        .collect();
+    let result = match args {
+        Ok(args) => run(&args),
+        Err(a) => Err(Usage(format!(
+            "argument {a:?} is not valid Unicode{SEE_HELP}"
+        ))),
+    };
+    let (code, msg) = match result {
+        Ok(()) => return ExitCode::SUCCESS,
+        Err(BrokenPipe) => return ExitCode::from(141),
+        Err(Usage(msg)) => (2, msg),
+        Err(Runtime(msg)) => (1, msg),
+        Err(Cancelled(msg)) => (130, msg),
+    };
+    // A closed standard error cannot be reported anywhere; the exit code still says it.
+    let _ = writeln!(std::io::stderr(), "ce150-sim: {msg}");
+    ExitCode::from(code)
+}
+
+/// Writes `text` to standard output: a closed pipe ends quietly, any other failure (a full
+/// disk) is an error. Called once per command, after its files are committed.
+fn emit(text: &str) -> Result<(), Failure> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(BrokenPipe),
+        Err(e) => Err(Runtime(format!("cannot write to standard output: {e}"))),
     }
 }
+
+/// Most sweep worker threads (far beyond any useful count; the system's own limit may be lower,
+/// and then the sweep runs on the threads it got).
+const MAX_THREADS: usize = 256;
 
 fn run(args: &[String]) -> Result<(), Failure> {
     let (cmd, rest) = match args.split_first() {
@@ -74,11 +98,13 @@ fn run(args: &[String]) -> Result<(), Failure> {
             if let Some(a) = rest.first() {
                 return Err(Usage(format!("unexpected argument {a:?}{SEE_HELP}")));
             }
+            let mut text = String::new();
             for name in ce150_sim::builtin::NAMES {
-                let sc = ce150_sim::builtin(name).expect("listed scenarios exist");
-                println!("{name:18} {}", sc.description);
+                if let Some(sc) = ce150_sim::builtin(name) {
+                    let _ = writeln!(text, "{name:18} {}", sc.description);
+                }
             }
-            Ok(())
+            emit(&text)
         }
         "run" => cmd_run(&Opts::parse(
             rest,
@@ -98,10 +124,7 @@ fn run(args: &[String]) -> Result<(), Failure> {
             ],
             &["--force"],
         )?),
-        "-h" | "--help" | "help" => {
-            println!("{USAGE}");
-            Ok(())
-        }
+        "-h" | "--help" | "help" => emit(&format!("{USAGE}\n")),
         other => Err(Usage(format!("unknown command {other:?}{SEE_HELP}"))),
     }
 }
@@ -198,15 +221,42 @@ fn run_scenario(sc: &Scenario, preset: Option<Preset>) -> Result<Run, Failure> {
     ce150_sim::run(sc, preset, Some(&CANCEL)).map_err(sim_failure)
 }
 
-/// Fails if `path` exists and `force` is not given, before any work is done.
-fn refuse_existing(path: Option<&Path>, force: bool) -> Result<(), Failure> {
-    match path {
-        Some(p) if !force && p.symlink_metadata().is_ok() => Err(Usage(format!(
-            "{} exists; not overwritten (pass --force to replace it)",
-            p.display()
-        ))),
-        _ => Ok(()),
+/// An output opened before the work: an existing file without `force` (or anything but a
+/// regular file, device or FIFO) is a usage error (exit 2), another failure a runtime one.
+fn open_output(path: &Path, force: bool) -> Result<output::AtomicFile, Failure> {
+    output::AtomicFile::create(path, force).map_err(|e| {
+        if matches!(
+            e.error.kind(),
+            std::io::ErrorKind::AlreadyExists | std::io::ErrorKind::InvalidInput
+        ) {
+            Usage(e.to_string())
+        } else {
+            Runtime(e.to_string())
+        }
+    })
+}
+
+/// A scenario name as a file name: letters, digits, `.`, `_` and `-` kept, anything else `_`,
+/// no leading dot, at most 64 characters; so a default log stays inside `runs/`.
+fn safe_file_stem(name: &str) -> String {
+    let mut stem: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .take(64)
+        .collect();
+    while stem.starts_with('.') {
+        stem.replace_range(..1, "_");
     }
+    if stem.is_empty() {
+        stem.push_str("scenario");
+    }
+    stem
 }
 
 fn cmd_run(o: &Opts) -> Result<(), Failure> {
@@ -216,47 +266,52 @@ fn cmd_run(o: &Opts) -> Result<(), Failure> {
     if o.flag("--no-log") && o.value("--out").is_some() {
         return Err(Usage("--out and --no-log exclude each other".into()));
     }
-    let out: Option<PathBuf> = if o.flag("--no-log") {
+    // Opened before the run, not after it: an existing target, or one that cannot be created,
+    // fails at once.
+    let file = if o.flag("--no-log") {
         None
     } else if let Some(p) = o.value("--out") {
-        Some(PathBuf::from(p))
+        Some(open_output(Path::new(p), force)?)
     } else {
         let dir = Path::new("runs");
         std::fs::create_dir_all(dir)
             .map_err(|e| Runtime(format!("cannot create {}: {e}", dir.display())))?;
-        Some(output::unused_path(
-            dir,
-            &format!("{}-{}", sc.name, preset.name()),
-            "mcap",
-        ))
+        let stem = format!("{}-{}", safe_file_stem(&sc.name), preset.name());
+        Some(
+            output::AtomicFile::create_unused(dir, &stem, "mcap")
+                .map_err(|e| Runtime(e.to_string()))?,
+        )
     };
-    // Refuse before the run, not after it: an existing target, or one that cannot be created.
-    refuse_existing(out.as_deref(), force)?;
-    let file = out
-        .as_deref()
-        .map(|p| output::AtomicFile::create(p, force))
-        .transpose()
-        .map_err(|e| Runtime(e.to_string()))?;
     let run = run_scenario(&sc, Some(preset))?;
-    println!("scenario {}: {}", sc.name, sc.description);
-    print!("{}", run.table());
+    let mut text = format!("scenario {}: {}\n{}", sc.name, sc.description, run.table());
     if let Some(file) = file {
         match ce150_sim::log::write_log_to(file, &sc, &run, Some(&CANCEL)) {
-            Ok(p) => println!("log: {} ({} samples)", p.display(), run.trace.len()),
+            Ok(p) => {
+                let _ = writeln!(text, "log: {} ({} samples)", p.display(), run.trace.len());
+            }
             Err(LogError::Cancelled) => {
                 return Err(Cancelled("interrupted; no log written".into()));
             }
             Err(e) => return Err(Runtime(e.to_string())),
         }
     }
-    Ok(())
+    emit(&text)
 }
 
 fn cmd_compare(o: &Opts) -> Result<(), Failure> {
     let sc = o.scenario()?;
     let force = o.flag("--force");
-    for f in ["--csv", "--md"] {
-        refuse_existing(o.value(f).map(Path::new), force)?;
+    if let (Some(c), Some(m)) = (o.value("--csv"), o.value("--md"))
+        && Path::new(c) == Path::new(m)
+    {
+        return Err(Usage(format!("--csv and --md name the same file {c:?}")));
+    }
+    // Both opened before the runs, so an unwritable one fails before the work.
+    let mut files = Vec::new();
+    for flag in ["--csv", "--md"] {
+        if let Some(p) = o.value(flag) {
+            files.push((flag, open_output(Path::new(p), force)?));
+        }
     }
     let runs = ce150_sim::compare(&sc, Some(&CANCEL)).map_err(|(p, e)| match sim_failure(e) {
         Usage(msg) => Usage(format!("preset {:?}: {msg}", p.name())),
@@ -264,22 +319,21 @@ fn cmd_compare(o: &Opts) -> Result<(), Failure> {
     })?;
     let rows: Vec<report::Row> = runs.iter().flat_map(Run::rows).collect();
     let md = report::markdown(&rows);
-    println!("scenario {}: {}", sc.name, sc.description);
-    print!("{md}");
-    let write = |flag: &str, text: String| -> Result<(), Failure> {
-        if let Some(p) = o.value(flag) {
-            let p = output::write_file(Path::new(p), text.as_bytes(), force)
-                .map_err(|e| Runtime(e.to_string()))?;
-            println!("table: {}", p.display());
-        }
-        Ok(())
-    };
-    write("--csv", report::csv(&rows))?;
-    write(
-        "--md",
-        format!("scenario {}: {}\n\n{md}", sc.name, sc.description),
-    )?;
-    Ok(())
+    let mut text = format!("scenario {}: {}\n{md}", sc.name, sc.description);
+    for (flag, mut f) in files {
+        let body = if flag == "--csv" {
+            report::csv(&rows)
+        } else {
+            format!("scenario {}: {}\n\n{md}", sc.name, sc.description)
+        };
+        let target = f.target().to_path_buf();
+        f.writer()
+            .write_all(body.as_bytes())
+            .map_err(|e| Runtime(format!("cannot write {}: {e}", target.display())))?;
+        let p = f.commit().map_err(|e| Runtime(e.to_string()))?;
+        let _ = writeln!(text, "table: {}", p.display());
+    }
+    emit(&text)
 }
 
 fn cmd_sweep(o: &Opts) -> Result<(), Failure> {
@@ -298,8 +352,18 @@ fn cmd_sweep(o: &Opts) -> Result<(), Failure> {
             e => e.to_string(),
         })
     })?;
+    if cfg.threads > MAX_THREADS {
+        return Err(Usage(format!(
+            "--threads must be at most {MAX_THREADS} (got {}; 0 = one per core)",
+            cfg.threads
+        )));
+    }
     let force = o.flag("--force");
-    refuse_existing(o.value("--csv").map(Path::new), force)?;
+    // Opened before the draws, so an unwritable file fails before the work.
+    let csv = match o.value("--csv") {
+        Some(p) => Some(open_output(Path::new(p), force)?),
+        None => None,
+    };
     let done = AtomicUsize::new(0);
     let start = Instant::now();
     let finished = AtomicBool::new(false);
@@ -311,7 +375,7 @@ fn cmd_sweep(o: &Opts) -> Result<(), Failure> {
                     std::thread::sleep(Duration::from_millis(100));
                 }
                 progress(done.load(Ordering::Relaxed), cfg.n, start.elapsed());
-                eprintln!();
+                let _ = writeln!(std::io::stderr());
             })
         });
         let r = ce150_sim::sweep::sweep(&sc, &cfg, &done, Some(&CANCEL));
@@ -322,8 +386,8 @@ fn cmd_sweep(o: &Opts) -> Result<(), Failure> {
         r
     });
     let preset = cfg.preset.unwrap_or(sc.preset);
-    println!(
-        "sweep {} with {}: {} of {} draws, ±{} % parameters, seed {}, {:.2} s",
+    let mut text = format!(
+        "sweep {} with {}: {} of {} draws, ±{} % parameters, seed {}, {:.2} s\n",
         sc.name,
         preset.name(),
         result.draws.len(),
@@ -332,12 +396,16 @@ fn cmd_sweep(o: &Opts) -> Result<(), Failure> {
         cfg.seed,
         start.elapsed().as_secs_f64()
     );
-    print_sweep(&result);
-    if let Some(p) = o.value("--csv") {
-        let p = output::write_file(Path::new(p), sweep_csv(&result).as_bytes(), force)
-            .map_err(|e| Runtime(e.to_string()))?;
-        println!("draws: {}", p.display());
+    text.push_str(&sweep_text(&result));
+    if let Some(mut f) = csv {
+        let target = f.target().to_path_buf();
+        f.writer()
+            .write_all(sweep_csv(&result).as_bytes())
+            .map_err(|e| Runtime(format!("cannot write {}: {e}", target.display())))?;
+        let p = f.commit().map_err(|e| Runtime(e.to_string()))?;
+        let _ = writeln!(text, "draws: {}", p.display());
     }
+    emit(&text)?;
     if result.cancelled {
         return Err(Cancelled(format!(
             "interrupted after {} of {} draws (results above are for those)",
@@ -356,7 +424,8 @@ fn progress(done: usize, n: usize, elapsed: Duration) {
     } else {
         f64::NAN
     };
-    eprint!(
+    let _ = write!(
+        std::io::stderr(),
         "\r[{}{}] {done}/{n} draws, {:.1} s, eta {:.1} s   ",
         "#".repeat(filled),
         " ".repeat(W - filled),
@@ -365,12 +434,13 @@ fn progress(done: usize, n: usize, elapsed: Duration) {
     );
 }
 
-fn print_sweep(r: &SweepResult) {
-    print!("{}", report::sweep_markdown(r));
+fn sweep_text(r: &SweepResult) -> String {
+    let mut text = report::sweep_markdown(r);
     let failures: Vec<_> = r.failures().collect();
-    println!("failed draws: {}", failures.len());
+    let _ = writeln!(text, "failed draws: {}", failures.len());
     for d in failures.iter().take(10) {
-        println!(
+        let _ = writeln!(
+            text,
             "  draw {} (seed {}): {}",
             d.index,
             d.seed,
@@ -379,7 +449,8 @@ fn print_sweep(r: &SweepResult) {
     }
     if let Some(w) = r.worst() {
         let m = w.outcome.as_ref().expect("worst is a success");
-        println!(
+        let _ = writeln!(
+            text,
             "worst draw (largest IAE elevation + azimuth): {} (seed {}), IAE {:.3} + {:.3} °s; its deviations:",
             w.index,
             w.seed,
@@ -392,9 +463,10 @@ fn print_sweep(r: &SweepResult) {
             .map(|(n, r)| format!("{n} {:+.1} %", 100.0 * r))
             .collect();
         for chunk in cells.chunks(6) {
-            println!("  {}", chunk.join(", "));
+            let _ = writeln!(text, "  {}", chunk.join(", "));
         }
     }
+    text
 }
 
 fn sweep_csv(r: &SweepResult) -> String {

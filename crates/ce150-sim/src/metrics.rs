@@ -138,10 +138,12 @@ pub fn steps(tr: &Trace, program: &Program, axis: usize, duration: f64) -> Vec<S
         };
         let mut last_out = t0;
         let (mut sum, mut cnt) = (0.0, 0usize);
-        for (i, &t) in tr.t.iter().enumerate() {
-            if t < t0 || t >= t1 {
-                continue;
-            }
+        // The trace's times are sorted: each hold reads only its own samples, so the metrics of
+        // a program of many holds cost samples + holds, not their product.
+        let first = tr.t.partition_point(|&t| t < t0);
+        let end = tr.t.partition_point(|&t| t < t1);
+        for i in first..end {
+            let t = tr.t[i];
             let e = tr.q[axis][i] - to;
             if h.abs() > 1e-9 {
                 m.overshoot = m.overshoot.max(e * h.signum() / h.abs());

@@ -1,9 +1,16 @@
 //! Output files that appear whole or not at all: written to a temporary file beside the target,
 //! flushed to disk, then moved into place. An error, a cancelled run or a panic drops the
 //! temporary file; an existing target is kept unless the caller forces.
+//!
+//! Only regular files are ever replaced. A target that is (or links to) a character device or a
+//! FIFO (`/dev/null`, `/dev/stdout` into a pipe) is written through, as `cat > target` would; a
+//! symbolic link to anything else, a directory or a socket is refused before any work.
+//!
+//! A process killed outright (SIGKILL) cannot remove its temporary (`.NAME.PID-N.tmp`); the next
+//! output written into the same folder removes the temporaries of processes that no longer run.
 
 use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::io::{self, BufWriter, Cursor, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
 
@@ -11,9 +18,109 @@ use std::sync::atomic::{AtomicU32, Ordering};
 #[derive(Debug)]
 pub struct AtomicFile {
     target: PathBuf,
-    tmp: PathBuf,
+    /// The temporary, or `None` when writing through to a device or FIFO.
+    tmp: Option<PathBuf>,
     force: bool,
-    writer: Option<BufWriter<File>>,
+    writer: Option<Sink>,
+    /// A default name (`dir/stem.ext`): if another run takes it first, the next free one.
+    default_name: Option<(PathBuf, String, String)>,
+}
+
+/// Where the bytes go until commit: the temporary file, or (for a device or FIFO, which cannot
+/// seek) memory, copied through on commit.
+#[derive(Debug)]
+pub enum Sink {
+    /// The temporary file.
+    File(BufWriter<File>),
+    /// Bytes for a stream target, and the stream.
+    Memory(Cursor<Vec<u8>>, File),
+}
+
+impl Write for Sink {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        match self {
+            Self::File(w) => w.write(buf),
+            Self::Memory(c, _) => c.write(buf),
+        }
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        match self {
+            Self::File(w) => w.flush(),
+            Self::Memory(c, _) => c.flush(),
+        }
+    }
+}
+
+impl Seek for Sink {
+    fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
+        match self {
+            Self::File(w) => w.seek(pos),
+            Self::Memory(c, _) => c.seek(pos),
+        }
+    }
+}
+
+/// What is at a target path already.
+enum Existing {
+    Nothing,
+    RegularFile,
+    /// A character device or FIFO, possibly through a symbolic link: written through.
+    Stream,
+    /// Refused whatever `force` says, with why.
+    Refused(&'static str),
+}
+
+fn existing(target: &Path) -> Existing {
+    use std::os::unix::fs::FileTypeExt;
+    let Ok(link) = target.symlink_metadata() else {
+        return Existing::Nothing;
+    };
+    let Ok(meta) = target.metadata() else {
+        return Existing::Refused("is a dangling symbolic link; not replaced");
+    };
+    let ty = meta.file_type();
+    if ty.is_char_device() || ty.is_fifo() {
+        Existing::Stream
+    } else if link.file_type().is_symlink() {
+        Existing::Refused("is a symbolic link; not replaced")
+    } else if ty.is_file() {
+        Existing::RegularFile
+    } else if ty.is_dir() {
+        Existing::Refused("is a directory")
+    } else {
+        Existing::Refused("is not a regular file; not replaced")
+    }
+}
+
+/// Removes the temporaries (`.NAME.PID-N.tmp`) in `dir` left by processes that no longer run.
+/// Where process ids cannot be checked (no `/proc`), nothing is removed.
+pub fn remove_stale_temporaries(dir: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let Some(pid) = temporary_pid(name) else {
+            continue;
+        };
+        if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
+/// The process id in a temporary's name `.NAME.PID-N.tmp`, if it is one.
+fn temporary_pid(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix('.')?.strip_suffix(".tmp")?;
+    let (head, n) = rest.rsplit_once('-')?;
+    let (_, pid) = head.rsplit_once('.')?;
+    n.parse::<u32>().ok()?;
+    pid.parse().ok()
 }
 
 /// Why an output could not be written, with the path in the message.
@@ -51,8 +158,25 @@ impl AtomicFile {
             path: target.to_path_buf(),
             error,
         };
-        if !force && target.symlink_metadata().is_ok() {
-            return Err(err(io::Error::from(io::ErrorKind::AlreadyExists)));
+        match existing(target) {
+            Existing::Nothing => {}
+            Existing::RegularFile if force => {}
+            Existing::RegularFile => {
+                return Err(err(io::Error::from(io::ErrorKind::AlreadyExists)));
+            }
+            Existing::Stream => {
+                let file = File::options().write(true).open(target).map_err(err)?;
+                return Ok(Self {
+                    target: target.to_path_buf(),
+                    tmp: None,
+                    force,
+                    writer: Some(Sink::Memory(Cursor::new(Vec::new()), file)),
+                    default_name: None,
+                });
+            }
+            Existing::Refused(why) => {
+                return Err(err(io::Error::new(io::ErrorKind::InvalidInput, why)));
+            }
         }
         let name = target.file_name().ok_or_else(|| {
             err(io::Error::new(
@@ -64,6 +188,7 @@ impl AtomicFile {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
             _ => PathBuf::from("."),
         };
+        remove_stale_temporaries(&dir);
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
         let tmp = dir.join(format!(
             ".{}.{}-{n}.tmp",
@@ -77,10 +202,21 @@ impl AtomicFile {
             .map_err(err)?;
         Ok(Self {
             target: target.to_path_buf(),
-            tmp,
+            tmp: Some(tmp),
             force,
-            writer: Some(BufWriter::with_capacity(1 << 20, file)),
+            writer: Some(Sink::File(BufWriter::with_capacity(1 << 20, file))),
+            default_name: None,
         })
+    }
+
+    /// Starts writing a file under a default name the user did not choose: `dir/stem.ext`, or
+    /// `stem-2.ext`, `-3`, … if taken. Never replaces: if another run takes the name while
+    /// this one runs, [`AtomicFile::commit`] moves on to the next free name, so N runs started at
+    /// once give N files.
+    pub fn create_unused(dir: &Path, stem: &str, ext: &str) -> Result<Self, OutputError> {
+        let mut f = Self::create(&unused_path(dir, stem, ext), false)?;
+        f.default_name = Some((dir.to_path_buf(), stem.to_string(), ext.to_string()));
+        Ok(f)
     }
 
     /// The target path.
@@ -88,52 +224,108 @@ impl AtomicFile {
         &self.target
     }
 
-    /// The temporary file's path (for tests and messages).
-    pub fn temporary(&self) -> &Path {
-        &self.tmp
+    /// The temporary file's path (for tests and messages); `None` when writing through.
+    pub fn temporary(&self) -> Option<&Path> {
+        self.tmp.as_deref()
     }
 
     /// The writer.
-    pub fn writer(&mut self) -> &mut BufWriter<File> {
+    pub fn writer(&mut self) -> &mut Sink {
         self.writer.as_mut().expect("present until commit")
     }
 
     /// Flushes, syncs and moves the file into place. Without `force`, an existing target
     /// (created meanwhile by someone else) is kept and this fails.
     pub fn commit(mut self) -> Result<PathBuf, OutputError> {
+        let target = self.target.clone();
         let err = |error| OutputError {
-            path: self.target.clone(),
+            path: target.clone(),
             error,
         };
-        let w = self.writer.take().expect("present until commit");
-        let file = w.into_inner().map_err(|e| err(e.into_error()))?;
-        file.sync_all().map_err(err)?;
+        let file = match self.writer.take().expect("present until commit") {
+            Sink::File(w) => w.into_inner().map_err(|e| err(e.into_error()))?,
+            Sink::Memory(bytes, mut stream) => {
+                // Written through to a device or FIFO: nothing to move.
+                stream
+                    .write_all(bytes.get_ref())
+                    .and_then(|()| stream.flush())
+                    .map_err(err)?;
+                return Ok(self.target.clone());
+            }
+        };
+        let Some(tmp) = self.tmp.clone() else {
+            return Ok(self.target.clone());
+        };
+        if let Err(e) = file.sync_all() {
+            drop(file);
+            let _ = std::fs::remove_file(&tmp);
+            return Err(err(e));
+        }
         drop(file);
-        if self.force {
-            std::fs::rename(&self.tmp, &self.target).map_err(err)?;
-        } else {
-            // A hard link fails if the target exists: no window in which it could be clobbered.
-            match std::fs::hard_link(&self.tmp, &self.target) {
-                Ok(()) => {
-                    let _ = std::fs::remove_file(&self.tmp);
+        // The target must still be what it was checked to be (nothing, or with `force` a
+        // regular file): never replace a device, link or folder that appeared meanwhile.
+        let now = existing(&self.target);
+        if !matches!(now, Existing::Nothing | Existing::RegularFile) {
+            let _ = std::fs::remove_file(&tmp);
+            let why = match now {
+                Existing::Refused(why) => why,
+                _ => "is no longer a regular file; not replaced",
+            };
+            return Err(err(io::Error::new(io::ErrorKind::InvalidInput, why)));
+        }
+        loop {
+            match self.place(&tmp) {
+                Ok(()) => return Ok(self.target.clone()),
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {
+                    if let Some((dir, stem, ext)) = &self.default_name {
+                        self.target = unused_path(dir, stem, ext);
+                        continue;
+                    }
+                    let _ = std::fs::remove_file(&tmp);
+                    return Err(OutputError {
+                        path: self.target.clone(),
+                        error: e,
+                    });
                 }
-                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => return Err(err(e)),
-                // File systems without hard links: check, then rename.
-                Err(_) if self.target.symlink_metadata().is_err() => {
-                    std::fs::rename(&self.tmp, &self.target).map_err(err)?;
+                Err(e) => {
+                    let _ = std::fs::remove_file(&tmp);
+                    return Err(OutputError {
+                        path: self.target.clone(),
+                        error: e,
+                    });
                 }
-                Err(e) => return Err(err(e)),
             }
         }
-        Ok(self.target.clone())
+    }
+
+    fn place(&self, tmp: &Path) -> io::Result<()> {
+        if self.force {
+            std::fs::rename(tmp, &self.target)
+        } else {
+            // A hard link fails if the target exists: no window in which it could be clobbered.
+            match std::fs::hard_link(tmp, &self.target) {
+                Ok(()) => {
+                    let _ = std::fs::remove_file(tmp);
+                    Ok(())
+                }
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => Err(e),
+                // File systems without hard links: check, then rename.
+                Err(_) if self.target.symlink_metadata().is_err() => {
+                    std::fs::rename(tmp, &self.target)
+                }
+                Err(e) => Err(e),
+            }
+        }
     }
 }
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
         // Not committed (error, cancel or panic): nothing half-written stays behind.
-        if self.writer.take().is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
+        if self.writer.take().is_some()
+            && let Some(tmp) = &self.tmp
+        {
+            let _ = std::fs::remove_file(tmp);
         }
     }
 }

@@ -196,28 +196,34 @@ pub fn run_range(
     let next = AtomicUsize::new(range.start);
     let out = Mutex::new(Vec::with_capacity(range.len().min(1 << 16)));
     let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-    std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| {
-                let mut local = Vec::new();
-                loop {
-                    if cancelled() {
-                        break;
-                    }
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= range.end {
-                        break;
-                    }
-                    let d = run_draw(sc, cfg, i, cancel);
-                    if d.outcome.as_ref().is_err_and(|e| e == "cancelled") {
-                        break;
-                    }
-                    local.push(d);
-                    done.fetch_add(1, Ordering::Relaxed);
-                }
-                out.lock().unwrap_or_else(|e| e.into_inner()).extend(local);
-            });
+    let work = || {
+        let mut local = Vec::new();
+        loop {
+            if cancelled() {
+                break;
+            }
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            if i >= range.end {
+                break;
+            }
+            let d = run_draw(sc, cfg, i, cancel);
+            if d.outcome.as_ref().is_err_and(|e| e == "cancelled") {
+                break;
+            }
+            local.push(d);
+            done.fetch_add(1, Ordering::Relaxed);
         }
+        out.lock().unwrap_or_else(|e| e.into_inner()).extend(local);
+    };
+    std::thread::scope(|s| {
+        // Threads the system refuses (a process or memory limit) are simply not used; the
+        // draws are shared out among those that started, and this thread works too.
+        for _ in 1..threads {
+            if std::thread::Builder::new().spawn_scoped(s, work).is_err() {
+                break;
+            }
+        }
+        work();
     });
     let mut v = out.into_inner().unwrap_or_else(|e| e.into_inner());
     v.sort_by_key(|d| d.index);

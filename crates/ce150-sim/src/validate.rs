@@ -25,6 +25,24 @@ impl std::error::Error for Invalid {}
 
 use ce150_core::DEG;
 
+/// Shortest controller sample time, s (a 1 MHz loop; shorter ones only overflow the counts).
+pub const MIN_DT: f64 = 1e-6;
+
+/// A number as messages show it: plain when short, in exponent form when plain would be long
+/// (`1e308`, not 309 digits).
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if v != 0.0 && v.is_finite() && !(1e-4..1e15).contains(&v.abs()) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
+}
+
 fn bad(field: impl Into<String>, message: String) -> Invalid {
     Invalid {
         field: field.into(),
@@ -36,7 +54,10 @@ fn finite(v: f64, field: impl Into<String>) -> Result<f64, Invalid> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(bad(field, format!("must be a finite number (got {v})")))
+        Err(bad(
+            field,
+            format!("must be a finite number (got {})", Num(v)),
+        ))
     }
 }
 
@@ -46,7 +67,7 @@ fn within(v: f64, lo: f64, hi: f64, field: impl Into<String>, unit: &str) -> Res
     if v < lo || v > hi {
         return Err(bad(
             field,
-            format!("must be in [{lo}, {hi}]{unit} (got {v}{unit})"),
+            format!("must be in [{lo}, {hi}]{unit} (got {}{unit})", Num(v)),
         ));
     }
     Ok(())
@@ -56,7 +77,7 @@ fn positive(v: f64, field: impl Into<String>, unit: &str) -> Result<(), Invalid>
     let field = field.into();
     finite(v, field.clone())?;
     if v <= 0.0 {
-        return Err(bad(field, format!("must be > 0 (got {v}{unit})")));
+        return Err(bad(field, format!("must be > 0 (got {}{unit})", Num(v))));
     }
     Ok(())
 }
@@ -65,7 +86,7 @@ fn non_negative(v: f64, field: impl Into<String>, unit: &str) -> Result<(), Inva
     let field = field.into();
     finite(v, field.clone())?;
     if v < 0.0 {
-        return Err(bad(field, format!("must be ≥ 0 (got {v}{unit})")));
+        return Err(bad(field, format!("must be ≥ 0 (got {}{unit})", Num(v))));
     }
     Ok(())
 }
@@ -76,6 +97,16 @@ impl Scenario {
     /// the scenario's sample time. Files, built-ins and Python's `Scenario.replace` all pass here.
     pub fn validate(&self, nominal: &Params) -> Result<(), Invalid> {
         positive(self.dt, "dt", " s")?;
+        if self.dt < MIN_DT {
+            return Err(bad(
+                "dt",
+                format!(
+                    "must be at least {} s (got {} s)",
+                    Num(MIN_DT),
+                    Num(self.dt)
+                ),
+            ));
+        }
         if self.dt > 0.02 {
             return Err(bad(
                 "dt",
@@ -86,6 +117,15 @@ impl Scenario {
             ));
         }
         positive(self.duration, "duration", " s")?;
+        if self.samples() == 0 {
+            return Err(bad(
+                "duration",
+                format!(
+                    "gives no sample at dt = {} s (got {} s; at least dt / 2)",
+                    self.dt, self.duration
+                ),
+            ));
+        }
         if self.samples() > MAX_SAMPLES {
             return Err(bad(
                 "duration",
@@ -102,23 +142,32 @@ impl Scenario {
                 format!("must be in 1..=1000 (got {})", self.substeps),
             ));
         }
+        let azimuth_stops = |phi: f64| {
+            within(
+                phi / DEG,
+                nominal.phi_min / DEG,
+                nominal.phi_max / DEG,
+                "initial.azimuth_deg",
+                "°",
+            )
+        };
         match self.initial {
             Initial::Rest { phi } => {
-                finite(phi, "initial.phi_deg")?;
+                azimuth_stops(phi)?;
             }
             Initial::Trimmed { psi, phi } => {
                 within(
                     psi / DEG,
                     nominal.psi_min / DEG,
                     nominal.psi_max / DEG,
-                    "initial.psi_deg",
+                    "initial.elevation_deg",
                     "°",
                 )?;
-                finite(phi, "initial.phi_deg")?;
+                azimuth_stops(phi)?;
             }
         }
         for (axis, name) in AXES.iter().enumerate() {
-            self.validate_program(axis, name)?;
+            self.validate_program(axis, name, nominal)?;
             for (i, d) in self.disturbance[axis].iter().enumerate() {
                 let at = |f: &str| format!("disturbance.{name}[{i}].{f}");
                 match *d {
@@ -152,14 +201,18 @@ impl Scenario {
                 )?;
             }
         }
-        non_negative(self.coulomb[0], "plant.coulomb_psi", " N·m")?;
-        non_negative(self.coulomb[1], "plant.coulomb_phi", " N·m")?;
+        non_negative(self.coulomb[0], "plant.coulomb_elevation", " N·m")?;
+        non_negative(self.coulomb[1], "plant.coulomb_azimuth", " N·m")?;
         non_negative(self.sensor.quantization, "sensor.encoder_counts", " rad")?;
         non_negative(self.sensor.noise_std, "sensor.noise_deg", " rad")?;
         // The deviated plant must itself be a valid model.
-        self.plant_params(nominal)
-            .validate()
-            .map_err(|e| bad("plant", format!("gives an invalid plant: {e}")))?;
+        self.plant_params(nominal).validate().map_err(|e| {
+            // Named by the deviation that set the parameter, so a file's error has its line.
+            bad(
+                format!("plant.deviation.{}", e.field()),
+                format!("gives an invalid plant: {e}"),
+            )
+        })?;
         self.validate_controller()
     }
 
@@ -185,7 +238,15 @@ impl Scenario {
         Ok(())
     }
 
-    fn validate_program(&self, axis: usize, name: &str) -> Result<(), Invalid> {
+    /// A program's times in order and its levels within the axis's stops (beyond them the
+    /// reference cannot be tracked, and a huge one makes every metric infinite).
+    fn validate_program(&self, axis: usize, name: &str, nominal: &Params) -> Result<(), Invalid> {
+        let (lo, hi) = if axis == 0 {
+            (nominal.psi_min / DEG, nominal.psi_max / DEG)
+        } else {
+            (nominal.phi_min / DEG, nominal.phi_max / DEG)
+        };
+        let mut level = 0.0;
         let mut last = f64::NEG_INFINITY;
         for (i, s) in self.reference[axis].segments.iter().enumerate() {
             let at = |f: &str| format!("reference.{name}[{i}].{f}");
@@ -201,11 +262,13 @@ impl Scenario {
             last = t;
             match *s {
                 Segment::Hold { value, .. } => {
-                    finite(value, at("hold_deg"))?;
+                    within(value / DEG, lo, hi, at("hold_deg"), "°")?;
+                    level = value;
                 }
                 Segment::Ramp { duration, to, .. } => {
-                    finite(to, at("ramp_to_deg"))?;
+                    within(to / DEG, lo, hi, at("ramp_to_deg"), "°")?;
                     positive(duration, at("duration"), " s")?;
+                    level = to;
                 }
                 Segment::Sine {
                     amplitude,
@@ -213,6 +276,15 @@ impl Scenario {
                     ..
                 } => {
                     finite(amplitude, at("sine_deg"))?;
+                    let (a, l) = (amplitude.abs() / DEG, level / DEG);
+                    if l - a < lo || l + a > hi {
+                        return Err(bad(
+                            at("sine_deg"),
+                            format!(
+                                "takes the reference {l}° ± {a}° beyond the stops [{lo}, {hi}]°"
+                            ),
+                        ));
+                    }
                     positive(frequency, at("frequency_hz"), " Hz")?;
                     let nyquist = 0.5 / self.dt;
                     if frequency >= nyquist {

@@ -65,12 +65,17 @@ fn bad_arguments_give_one_clear_line_and_exit_2() {
         vec!["sweep", "nominal", "--uncertainty", "2"],
         vec!["sweep", "nominal", "--seed", "-1"],
         vec!["list", "extra"],
+        vec!["sweep", "nominal", "--threads", "1000"],
+        vec!["run", "nominal\u{1b}[2J\nfake line", "--no-log"],
     ] {
         let out = cli(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8(out.stderr).unwrap();
         assert!(err.starts_with("ce150-sim: "), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
+        // One line: the usage is --help's, and user strings come back escaped.
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(!err.contains('\u{1b}'), "{args:?}: {err}");
     }
 }
 

@@ -125,17 +125,17 @@ const CASES: &[(&str, &str, &[&str])] = &[
         &["`initial.state`"],
     ),
     (
-        "duration = 1\n[initial]\nstate = \"rest\"\npsi_deg = 3\n",
-        "4:11",
-        &["psi_deg", "rest"],
+        "duration = 1\n[initial]\nstate = \"rest\"\nelevation_deg = 3\n",
+        "4:17",
+        &["elevation_deg", "rest"],
     ),
     (
-        "duration = 1\n[initial]\nstate = \"trimmed\"\npsi_deg = 80\n",
-        "4:11",
-        &["`initial.psi_deg`", "[-"],
+        "duration = 1\n[initial]\nstate = \"trimmed\"\nelevation_deg = 80\n",
+        "4:17",
+        &["`initial.elevation_deg`", "[-"],
     ),
     (
-        "duration = 1\n[initial]\npsi_deg = 0\n",
+        "duration = 1\n[initial]\nelevation_deg = 0\n",
         "2:1",
         &["missing field `state`"],
     ),
@@ -248,9 +248,9 @@ const CASES: &[(&str, &str, &[&str])] = &[
         &["`plant.uniform`", "[0, 0.9]"],
     ),
     (
-        "duration = 1\n[plant]\ncoulomb_psi = -1e-3\n",
-        "3:15",
-        &["`plant.coulomb_psi`", "≥ 0"],
+        "duration = 1\n[plant]\ncoulomb_elevation = -1e-3\n",
+        "3:21",
+        &["`plant.coulomb_elevation`", "≥ 0"],
     ),
     (
         "duration = 1\n[plant.deviation]\nmass = 0.1\n",
@@ -323,7 +323,7 @@ fn the_cli_reports_file_errors_in_one_line_with_exit_2() {
     std::fs::write(dir.join("binary.toml"), [0x64u8, 0xff, 0xfe, 0x0a]).unwrap();
     for (name, word) in [
         ("missing.toml", "cannot read"),
-        ("adir.toml", "cannot read"),
+        ("adir.toml", "not a regular file"),
         ("binary.toml", "not UTF-8"),
     ] {
         let out = support::cli_in(&dir, &["run", name, "--no-log"]);

@@ -1,0 +1,108 @@
+"""The Python half of the red-team pass over untrusted input (issue 21): each test reproduces a
+defect as it was reported and asserts what happens now."""
+
+import os
+import subprocess
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import ce150
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "scenarios" / "example.toml"
+
+
+def test_another_preset_runs_without_the_scenarios_gain_overrides_as_the_cli_does():
+    # example.toml overrides DOB-SMC gains; with preset="paper" Python applied them to paper
+    # (IAE 487.665) while the CLI's --preset dropped them (502.663). One rule now: the CLI's.
+    cli = os.environ.get("CE150_SIM_BIN")
+    if cli is None:
+        pytest.skip("CE150_SIM_BIN not set")
+    r = ce150.simulate(str(EXAMPLE), preset="paper")
+    out = subprocess.run(
+        [cli, "run", str(EXAMPLE), "--preset", "paper", "--no-log"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    table = "".join(line + "\n" for line in out.stdout.splitlines() if line.startswith("|"))
+    assert r.table == table
+    assert r.preset == "paper"
+    # pid has no DOB-SMC gains: the CLI ran it, Python raised; both run it now.
+    assert ce150.simulate(str(EXAMPLE), preset="pid", duration=1.0).preset == "pid"
+
+
+@pytest.mark.parametrize("chunk_size", [-1, 0])
+def test_a_chunk_size_below_one_is_an_error_not_an_empty_sweep(chunk_size):
+    with ThreadPoolExecutor(2) as ex, pytest.raises(ValueError, match="chunk_size"):
+        ce150.sweep("nominal", 4, executor=ex, chunk_size=chunk_size)
+
+
+def test_a_half_written_log_is_a_value_error_naming_the_file(tmp_path):
+    r = ce150.simulate("nominal", duration=1.0)
+    path = Path(r.to_mcap(tmp_path / "a.mcap"))
+    data = path.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) // 2])
+    with pytest.raises(ValueError, match="cut.mcap"):
+        ce150.read_mcap(cut)
+    with pytest.raises(FileNotFoundError):
+        ce150.read_mcap(tmp_path / "missing.mcap")
+
+
+@pytest.mark.parametrize(
+    "overrides, kind, words",
+    [
+        ({"substeps": "3"}, TypeError, "substeps must be an int"),
+        ({"delay": 1}, TypeError, "delay must be a bool"),
+        ({"duration": True}, TypeError, "duration must be a number"),
+        ({"plant_seed": -1}, ValueError, "plant_seed must be in"),
+        ({"name": 3}, TypeError, "name must be a str"),
+    ],
+)
+def test_replace_raises_the_documented_types_naming_the_argument(overrides, kind, words):
+    with pytest.raises(kind, match=words):
+        ce150.Scenario.builtin("nominal").replace(**overrides)
+
+
+def test_sweep_argument_types():
+    with pytest.raises(TypeError, match="n: expected an int"):
+        ce150.sweep("nominal", 2.0)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="executor"):
+        ce150.sweep("nominal", 2, executor=5)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="at least 1"):
+        ce150.sweep("nominal", -1)
+
+
+def test_a_broadcast_beyond_memory_is_a_memory_error_not_an_abort():
+    u = np.broadcast_to(np.zeros(2), (10**12, 2))
+    with pytest.raises(MemoryError, match="do not fit in memory"):
+        ce150.Plant().run(u, 1e-3)
+
+
+def test_a_plant_shared_by_two_threads_says_so():
+    # Documented (docs/python.md): a Plant is one mutable object; a second thread calling it
+    # while a run holds it gets a RuntimeError, never a corrupt state.
+    p = ce150.Plant()
+    u = np.zeros((2_000_000, 2))
+    errors = []
+
+    def other():
+        try:
+            p.run(np.zeros((1, 2)), 1e-3)
+        except RuntimeError as e:
+            errors.append(str(e))
+
+    t = threading.Thread(target=lambda: p.run(u, 1e-4))
+    t.start()
+    threads = [threading.Thread(target=other) for _ in range(20)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    t.join()
+    assert all("borrowed" in e for e in errors), errors
+    assert np.all(np.isfinite(p.state))
