@@ -3,9 +3,12 @@
 # counts in benches/instructions.txt: fails when a step gets more than 10 % dearer (so a
 # regression shows on a noisy machine). `--bless` rewrites the file with the new counts.
 # Counts depend on the compiler; they were recorded with the toolchain the test command uses.
+# CE150_INSTRUCTIONS_FILE checks against (or blesses) another file instead: the negative control
+# (scripts/negative-controls.sh) gives it the recorded counts divided by 1.2, as if every step
+# had got 20 % dearer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-file=benches/instructions.txt
+file=${CE150_INSTRUCTIONS_FILE:-benches/instructions.txt}
 bless=${1:-}
 
 if ! command -v valgrind >/dev/null; then
@@ -13,7 +16,7 @@ if ! command -v valgrind >/dev/null; then
   apt-get update -qq && apt-get install -y -qq valgrind >/dev/null
 fi
 cargo build --quiet --release --example instructions
-exe=target/release/examples/instructions
+exe=${CARGO_TARGET_DIR:-target}/release/examples/instructions
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 

@@ -65,7 +65,7 @@ def main() -> int:
         f"replay_worst={max(replay)}"
     )
     if limit is not None and worst > limit:
-        print(f"firmware: target missed: worst step {worst} > {limit:g} instructions",
+        print(f"firmware: bound exceeded: worst step {worst} > {limit:g} instructions",
               file=sys.stderr)
         return 1
     return 0

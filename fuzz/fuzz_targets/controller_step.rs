@@ -1,9 +1,13 @@
 //! Arbitrary bytes as a preset, a scalar type and a sequence of (ψ, φ, ψ_ref, φ_ref) samples (any
-//! f64 bit pattern): the step must not panic and every command must be finite and in ±1 MU.
+//! f64 bit pattern): the step must not panic, every command must be finite and in ±1 MU, and a
+//! non-finite reading must be flagged as a fault in every scalar.
 #![no_main]
 
 use ce150_core::{Controller, ControllerConfig, I8F24, Params, Preset, Scalar};
 use libfuzzer_sys::fuzz_target;
+
+#[cfg(feature = "planted-failure")]
+mod planted;
 
 fn run<S: Scalar>(p: Preset, data: &[u8]) {
     let cfg = ControllerConfig::preset(p, &Params::default());
@@ -13,8 +17,12 @@ fn run<S: Scalar>(p: Preset, data: &[u8]) {
         let v: [f64; 4] = core::array::from_fn(|i| {
             f64::from_le_bytes(chunk[8 * i..8 * i + 8].try_into().expect("8 bytes"))
         });
-        let c = S::from_f64;
-        let out = ctl.step(&mut s, [c(v[0]), c(v[1])], [c(v[2]), c(v[3])]);
+        // The f64 entry checks the raw readings before the conversion to `S` (a fixed-point NaN
+        // would otherwise read as 0 rad): a non-finite one must be flagged.
+        let out = ctl.step_f64(&mut s, [v[0], v[1]], [v[2], v[3]]);
+        if !(v[0].is_finite() && v[1].is_finite()) {
+            assert!(out.fault, "{p:?}: non-finite reading {v:?} not flagged");
+        }
         for u in out.u {
             let u = u.to_f64();
             assert!(
@@ -26,6 +34,8 @@ fn run<S: Scalar>(p: Preset, data: &[u8]) {
 }
 
 fuzz_target!(|data: &[u8]| {
+    #[cfg(feature = "planted-failure")]
+    planted::trigger(data);
     let Some((&head, rest)) = data.split_first() else {
         return;
     };

@@ -317,17 +317,21 @@ def test_commands_past_the_limit_saturate() -> None:
 
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), float("-inf"), 1e308])
 @pytest.mark.parametrize("axis", [0, 1])
-def test_a_bad_measurement_is_a_fault_that_holds_the_command(bad: float, axis: int) -> None:
-    """The core's fault policy: the last good command is held, ``fault`` is set, and the first
-    good sample after it steps as usual."""
+def test_a_bad_measurement_is_bridged_on_the_model(bad: float, axis: int) -> None:
+    """The core's fault policy (docs/fault-policy.md): a bad reading is replaced by the model's
+    prediction, ``fault`` is set, and the commands go on as if the reading had been the one a
+    controller that saw the same good readings computes; the next good sample steps as usual."""
     u_max = ce150.Params().u_max
-    c = ce150.Controller("actuator-aware")
+    c, d = ce150.Controller("actuator-aware"), ce150.Controller("actuator-aware")
     good = c.step(0.1, 0.05, 0.3, 0.2)
+    assert d.step(0.1, 0.05, 0.3, 0.2) == good
     assert good != (0.0, 0.0) and not c.fault
     q = [0.1, 0.05]
     q[axis] = bad
-    assert c.step(q[0], q[1], 0.3, 0.2) == good
+    bridged = c.step(q[0], q[1], 0.3, 0.2)
     assert c.fault
+    clean = d.step(0.1, 0.05, 0.3, 0.2)
+    assert all(abs(a - b) < 1e-3 for a, b in zip(bridged, clean)), (bridged, clean)
     after = c.step(0.1, 0.05, 0.3, 0.2)
     assert not c.fault
     assert all(np.isfinite(after)) and all(abs(v) <= u_max for v in after)

@@ -114,7 +114,10 @@ pub struct ActuatorState<S> {
 }
 
 impl ActuatorConfig {
-    /// Checks the time constants (T > 0, T_f ≥ 0, both resolved by `dt`).
+    /// Checks the time constants (T > 0, T_f ≥ 0, both resolved by `dt`: dt ≤ T/2, and
+    /// dt ≤ T_f/5 for the compensator, whose high-frequency gain (T/T_f)² turns a slower
+    /// sample into a limit cycle: the `actuator-aware` preset, T_f = 50 ms, settles at 10 ms and
+    /// limit-cycles at 20 ms with 71 full-scale reversals in 20 s, `docs/fault-policy.md`).
     pub fn validate(&self, dt: f64) -> Result<(), ConfigError> {
         positive(self.time_constant, "motor_time_constant")?;
         non_negative(self.compensator_time_constant, "compensator_time_constant")?;
@@ -122,7 +125,7 @@ impl ActuatorConfig {
             return Err(ConfigError::SampleTimeTooLong("motor_time_constant"));
         }
         let tf = self.compensator_time_constant;
-        if tf > 0.0 && dt > 0.5 * tf {
+        if tf > 0.0 && dt > 0.2 * tf {
             return Err(ConfigError::SampleTimeTooLong("compensator_time_constant"));
         }
         Ok(())

@@ -2,7 +2,7 @@
 //! disturbance-observer inner loop, τ = a_N q̈_des + τ̂_dis, and the propeller-law inverse.
 
 use crate::actuator::{Actuator, ActuatorConfig, ActuatorState};
-use crate::error::{ConfigError, in_range, positive};
+use crate::error::{ConfigError, gain, in_range, positive};
 use crate::observer::{DisturbanceObserver, ObserverConfig, ObserverState};
 use crate::pid::{Pid, PidConfig};
 use crate::propeller::{Propeller, PropellerMap};
@@ -68,11 +68,15 @@ pub struct Axis<S: Scalar> {
     diff: FilteredDifference<S>,
     u_max: S,
     u_min: S,
+    /// dt (the prediction) and dt²/2 (its acceleration term).
+    dt: S::Gain,
+    half_dt2: S::Gain,
     law: Law<S>,
 }
 
-/// One axis's state. Every law uses the same layout (unused parts stay zero).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+/// One axis's state. Every law uses the same layout (unused parts stay zero). No `Default`:
+/// the one valid start is [`Axis::init`].
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AxisState<S> {
     /// Reference filter.
     pub reference: ReferenceState<S>,
@@ -172,21 +176,91 @@ impl<S: Scalar> Axis<S> {
             diff: FilteredDifference::new(diff_tc, dt)?,
             u_max: S::from_f64(cfg.u_max),
             u_min: S::from_f64(-cfg.u_max),
+            dt: gain::<S>(dt, "dt")?,
+            half_dt2: gain::<S>(0.5 * dt * dt, "dt")?,
             law,
         })
+    }
+
+    /// The range references are clamped to, (min, max), rad.
+    pub fn range(&self) -> (S, S) {
+        self.reference.range()
+    }
+
+    /// Where the next measurement should be, from this sample's position `q` (rad) and what
+    /// the law computed there: q + v·dt with v the law's velocity (`out.velocity`), rad.
+    #[inline(always)]
+    pub fn expected_next(&self, q: S, out: &AxisOutput<S>) -> S {
+        q + out.velocity.scale(self.dt)
+    }
+
+    /// The position the model predicts for this sample from `expected` ([`Axis::expected_next`]
+    /// of the last): DOB-SMC also moves it by the observer's net acceleration a − d̂ over half a
+    /// sample squared; clamped to the reference range (the stops), rad. What a rejected
+    /// measurement is replaced by, so that the observer, the differentiator and σ keep evolving
+    /// on the model.
+    #[inline]
+    pub fn predict(&self, s: &AxisState<S>, expected: S) -> S {
+        let (lo, hi) = self.reference.range();
+        let q = match &self.law {
+            Law::DobSmc { .. } => {
+                let o = &s.observer;
+                expected + (o.a - o.disturbance).scale(self.half_dt2)
+            }
+            Law::Pid(_) => expected,
+        };
+        q.clamp_to(lo, hi)
+    }
+
+    /// Moves the position history by `delta` (rad) without touching any velocity, so that the
+    /// next measurement, `delta` away from the prediction, is taken as a position correction
+    /// and not as a velocity of delta/dt: the first good sample after a long bridge.
+    #[inline]
+    pub fn shift(&self, s: &mut AxisState<S>, delta: S) {
+        match &self.law {
+            Law::DobSmc { .. } => {
+                s.observer.q = s.observer.q + delta;
+                s.difference.q_prev = s.difference.q_prev + delta;
+            }
+            // The differentiator holds e = q_ref − q.
+            Law::Pid(_) => s.difference.q_prev = s.difference.q_prev - delta,
+        }
+    }
+
+    /// Puts the position history at `q` and the velocity estimates at zero, keeping every
+    /// other estimate (disturbance, motor model, integrator, reference): the first good sample
+    /// after a bridge so long that the model's velocity is no longer worth keeping.
+    #[inline]
+    pub fn settle_at(&self, s: &mut AxisState<S>, q: S) {
+        match &self.law {
+            Law::DobSmc { .. } => {
+                s.observer.q = q;
+                s.observer.velocity = S::ZERO;
+                s.difference.q_prev = q;
+            }
+            Law::Pid(_) => s.difference.q_prev = s.reference.lags[2] - q,
+        }
+        s.difference.v = S::ZERO;
     }
 
     /// Bumpless start: at rest at the measured position `q`, with `u` (MU) the command the
     /// motor is running at now (0 with the motors off, the trim when hovering). The reference
     /// filter starts at `q`; the observer's estimate starts consistent with rest under `u`.
     pub fn init(&self, q: S, u: S) -> AxisState<S> {
-        let mut s = AxisState::default();
+        let mut s = AxisState {
+            reference: self.reference.rest_state(q),
+            observer: ObserverState::default(),
+            difference: self.diff.rest_state(q),
+            actuator: ActuatorState::default(),
+            integrator: S::ZERO,
+            u: S::ZERO,
+        };
         self.reset(&mut s, q, u);
         s
     }
 
-    /// [`Axis::init`] in place, field by field: the controller's fault recovery calls it from
-    /// the step, where a whole-state copy would pull a `memcpy` into the step's code.
+    /// [`Axis::init`] in place, field by field. The controller's step never calls it: a
+    /// rejected measurement is bridged on the model, not restarted from.
     pub fn reset(&self, s: &mut AxisState<S>, q: S, u: S) {
         let u = u.clamp_to(self.u_min, self.u_max);
         s.reference = self.reference.rest_state(q);
@@ -215,7 +289,28 @@ impl<S: Scalar> Axis<S> {
     // pay for storing the internals.
     #[inline(always)]
     pub fn step(&self, s: &mut AxisState<S>, q: S, r: S) -> AxisOutput<S> {
-        let rf = self.reference.advance(&mut s.reference, r);
+        self.step_applying(s, q, r, true, None)
+    }
+
+    /// [`Axis::step`] with the controller's fault handling: `r_ok = false` holds the last good
+    /// reference whatever `r` is; `cut = Some(c)` applies not the law's command but the last
+    /// one decayed toward zero, u ← u − c·u (at least one step in fixed point, so it ends at
+    /// zero), and every model (observer, motor model, PID integrator) is told the command
+    /// actually applied.
+    #[inline(always)]
+    pub fn step_applying(
+        &self,
+        s: &mut AxisState<S>,
+        q: S,
+        r: S,
+        r_ok: bool,
+        cut: Option<S::Gain>,
+    ) -> AxisOutput<S> {
+        let rf = self.reference.advance_checked(&mut s.reference, r, r_ok);
+        let u_cut = match cut {
+            Some(c) => Some(s.u.decay(c)),
+            None => None,
+        };
         let mut out = AxisOutput {
             q_ref: rf.q,
             qd_ref: rf.qd,
@@ -242,12 +337,14 @@ impl<S: Scalar> Axis<S> {
                     Some(act) => {
                         let u_raw = act.command(&mut s.actuator, w_des);
                         let u_sat = u_raw.clamp_to(self.u_min, self.u_max);
+                        let u_sat = u_cut.unwrap_or(u_sat);
                         let [w0, w1] = act.predict(&mut s.actuator, u_sat);
                         out.acc_applied = self.prop.mean_acceleration(w0, w1);
                         (u_raw, u_sat)
                     }
                     None => {
                         let u_sat = w_des.clamp_to(self.u_min, self.u_max);
+                        let u_sat = u_cut.unwrap_or(u_sat);
                         out.acc_applied = self.prop.acceleration(u_sat);
                         (w_des, u_sat)
                     }
@@ -265,6 +362,8 @@ impl<S: Scalar> Axis<S> {
                 let e_dot = self.diff.step(&mut s.difference, e);
                 let u_raw = pid.command(e, e_dot, s.integrator);
                 let u_sat = u_raw.clamp_to(self.u_min, self.u_max);
+                // During a cut the integrator tracks the command applied (back-calculation).
+                let u_sat = u_cut.unwrap_or(u_sat);
                 pid.integrate(&mut s.integrator, e, u_raw, u_sat);
                 out.sigma = e_dot;
                 out.velocity = -e_dot + rf.qd;

@@ -90,11 +90,8 @@ impl<T: RealField + Copy, S: Scalar> ClosedLoop<T, S> {
         D: Fn(f64) -> [f64; 2],
     {
         let y = measure([to_f64(s.plant[PSI]), to_f64(s.plant[PHI])]);
-        let out = self.controller.step(
-            &mut s.controller,
-            [S::from_f64(y[0]), S::from_f64(y[1])],
-            [S::from_f64(refs[0]), S::from_f64(refs[1])],
-        );
+        // Checked in f64, before the conversion to `S` (a fixed-point NaN would read 0 rad).
+        let out = self.controller.step_f64(&mut s.controller, y, refs);
         let u_new: [T; 2] = [convert(out.u[0].to_f64()), convert(out.u[1].to_f64())];
         let u = if self.delay { s.applied } else { u_new };
         let h = self.dt / f64::from(self.substeps);

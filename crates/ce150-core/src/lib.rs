@@ -30,7 +30,8 @@ pub use actuator::{Actuator, ActuatorConfig, ActuatorState};
 pub use axis::{Axis, AxisConfig, AxisOutput, AxisState, DobSmcConfig, LawConfig};
 pub use closed_loop::{ClosedLoop, LoopState};
 pub use controller::{
-    Controller, ControllerConfig, ControllerOutput, ControllerState, FaultPolicy,
+    Controller, ControllerConfig, ControllerOutput, ControllerState, FaultMode, FaultPolicy,
+    MonitorState,
 };
 pub use error::ConfigError;
 pub use fixed::I8F24;

@@ -180,7 +180,7 @@ impl ControllerConfig {
                 REFERENCE_BANDWIDTH[1],
                 la,
             ),
-            fault: FaultPolicy::default(),
+            fault: FaultPolicy::for_plant(nominal),
         }
     }
 }

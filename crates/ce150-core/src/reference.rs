@@ -36,11 +36,14 @@ pub struct ReferenceFilter<S: Scalar> {
     max: S,
 }
 
-/// Filter state: the three cascaded lags, rad (x₃ is q_ref).
+/// Filter state: the three cascaded lags, rad (x₃ is q_ref), and the last good raw reference.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct ReferenceState<S> {
     /// x₁, x₂, x₃, rad.
     pub lags: [S; 3],
+    /// The last good raw reference after clamping, rad: what a non-finite (or flagged)
+    /// reference is replaced by.
+    pub last: S,
 }
 
 /// What the filter supplies at a sample.
@@ -94,11 +97,20 @@ impl<S: Scalar> ReferenceFilter<S> {
         })
     }
 
-    /// At rest at `q` (clamped to the range).
+    /// At rest at `q` (clamped to the range), which is also the reference held until a good
+    /// one arrives.
     pub fn rest_state(&self, q: S) -> ReferenceState<S> {
+        let q = q.clamp_to(self.min, self.max);
         ReferenceState {
-            lags: [q.clamp_to(self.min, self.max); 3],
+            lags: [q; 3],
+            last: q,
         }
+    }
+
+    /// The range references are clamped to, (min, max), rad.
+    #[inline(always)]
+    pub fn range(&self) -> (S, S) {
+        (self.min, self.max)
     }
 
     /// q_ref, q̇_ref, q̈_ref of a state: q = x₃, q̇ = ω(x₂ − x₃), q̈ = ω²(x₁ − 2x₂ + x₃).
@@ -127,11 +139,20 @@ impl<S: Scalar> ReferenceFilter<S> {
         }
     }
 
-    /// Advances the filter by one sample toward the raw reference `r` (clamped here) and
-    /// returns the new q_ref, q̇_ref, q̈_ref.
+    /// Advances the filter by one sample toward the raw reference `r` (clamped here; a
+    /// non-finite one holds the last good reference) and returns the new q_ref, q̇_ref, q̈_ref.
     #[inline(always)]
     pub fn advance(&self, s: &mut ReferenceState<S>, r: S) -> Smoothed<S> {
-        let r = self.clamp(r, s.lags[2]);
+        self.advance_checked(s, r, true)
+    }
+
+    /// [`ReferenceFilter::advance`], with `r_ok = false` marking `r` as bad whatever its value
+    /// (a fixed-point reference converted from a NaN reads 0 rad, inside the range): the last
+    /// good reference is held.
+    #[inline(always)]
+    pub fn advance_checked(&self, s: &mut ReferenceState<S>, r: S, r_ok: bool) -> Smoothed<S> {
+        let r = if r_ok { self.clamp(r, s.last) } else { s.last };
+        s.last = r;
         let [x1, x2, x3] = s.lags;
         let (d1, d2, d3) = (x1 - r, x2 - r, x3 - r);
         // r + p·d written as x − d.decay_step(1 − p): in fixed point each lag settles on r
@@ -176,12 +197,16 @@ mod tests {
             assert!((o.qd - w * 0.5 * x * x * e).abs() < 1e-11, "{k}");
             assert!((o.qdd - w * w * (x - 0.5 * x * x) * e).abs() < 1e-10, "{k}");
         }
-        // Clamped, and a NaN holds.
+        // Clamped, and a NaN holds the last good (clamped) reference, not the filter's output.
         let o = f.advance(&mut s, 50.0);
         assert!(o.q < 10.0);
-        let before = s;
-        let _ = f.advance(&mut s, f64::NAN);
-        assert!(s.lags.iter().all(|x| x.is_finite()));
-        assert!((s.lags[2] - before.lags[2]).abs() < 1e-3);
+        let mut held = s;
+        let _ = f.advance(&mut held, f64::NAN);
+        let _ = f.advance(&mut s, 10.0);
+        assert_eq!(held, s);
+        let _ = f.advance_checked(&mut held, 0.0, false);
+        let _ = f.advance(&mut s, 10.0);
+        assert_eq!(held, s);
+        assert_eq!(s.last, 10.0);
     }
 }

@@ -88,9 +88,11 @@ impl<S: Scalar> SlidingSurface<S> {
             Law::Linear
         } else if beta <= 1e-12 {
             if w > 0.0 {
+                // k first: it is the limit the law saturates at, and the likelier culprit.
+                let k = coefficient(cfg.k, "k")?;
                 Law::SaturatedSign {
                     k_inv_w: gain::<S>(cfg.k / w, "boundary_layer")?,
-                    k: coefficient(cfg.k, "k")?,
+                    k,
                 }
             } else {
                 Law::Sign

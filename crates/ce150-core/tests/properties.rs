@@ -1,7 +1,8 @@
 //! Property tests: whatever the measurements and references (finite, huge, NaN, ±∞), every
 //! controller output is finite and the command inside ±1 MU, in f64, f32 and fixed point, for
-//! every preset; after bad samples the controller recovers by itself; fixed-point arithmetic
-//! saturates instead of wrapping.
+//! every preset; a non-finite measurement always sets the fault flag (in fixed point too: the
+//! f64 step checks before converting); after bad samples the controller recovers by itself;
+//! fixed-point arithmetic saturates instead of wrapping.
 
 use ce150_core::{Controller, ControllerConfig, I8F24, Params, Preset, Scalar};
 use proptest::prelude::*;
@@ -32,9 +33,15 @@ fn check<S: Scalar>(p: Preset, samples: &[[f64; 4]]) -> Result<(), TestCaseError
     let ctl = Controller::<S>::new(&cfg, 1e-3).unwrap();
     let c = S::from_f64;
     let mut s = ctl.init([S::ZERO; 2], [c(0.56), c(0.03)]);
-    let step = |s: &mut _, v: &[f64; 4]| ctl.step(s, [c(v[0]), c(v[1])], [c(v[2]), c(v[3])]);
+    let step = |s: &mut _, v: &[f64; 4]| ctl.step_f64(s, [v[0], v[1]], [v[2], v[3]]);
     for v in samples {
         let out = step(&mut s, v);
+        if !(v[0].is_finite() && v[1].is_finite()) {
+            prop_assert!(
+                out.fault,
+                "{p:?} {v:?}: a non-finite measurement was accepted"
+            );
+        }
         for (i, a) in out.axes.iter().enumerate() {
             prop_assert!(
                 finite(out.u[i]) && out.u[i].to_f64().abs() <= 1.0,

@@ -212,10 +212,58 @@ pub struct Summary<S> {
     pub snapshot: ControllerState<S>,
 }
 
+/// The fault scenario's measurement at sample `k`: `(y, ok)` from the true `y`. The ψ
+/// encoder's error bit on every 10th sample from 1 s to 2 s and both axes' at 3 s (the
+/// measurement flagged bad whatever its value, as firmware would do with a sensor's status),
+/// and a +45° glitch in ψ at 4 s (an in-range value the jump check must reject).
+pub fn faulty<S: Scalar>(k: usize, y: [S; 2]) -> ([S; 2], [bool; 2]) {
+    let mut ok = [true; 2];
+    let mut y = y;
+    if (1000..2000).contains(&k) && k % 10 == 0 {
+        ok[0] = false;
+    }
+    if k == 3000 {
+        ok = [false; 2];
+    }
+    if k == 4000 {
+        y[0] = y[0] + S::from_f64(45f64.to_radians());
+    }
+    (y, ok)
+}
+
 /// The actuator-aware controller in scalar `S` at 1 kHz.
 pub fn controller<S: Scalar>() -> Result<Controller<S>, ConfigError> {
     let cfg = ControllerConfig::preset(Preset::ActuatorAware, &Params::default());
     Controller::new(&cfg, DT)
+}
+
+/// The scenario with the faults of [`faulty`], through [`Controller::step_checked`]: the
+/// checksum of every command and the plant's (ψ, φ), the final errors (rad), and how many
+/// samples were rejected.
+pub fn run_faulty<S: Scalar + Bits>(
+    ctl: &Controller<S>,
+) -> Result<(u32, [f32; 2], u32), ConfigError> {
+    let plant = Plant::<f32>::new(Params::default())?;
+    let (u1, u2) = Params::default().trim(0.0);
+    let mut x = plant.trimmed_state(0.0, 0.0);
+    let mut s = ctl.init([S::ZERO, S::ZERO], [S::from_f64(u1), S::from_f64(u2)]);
+    let mut sum = Checksum::new();
+    let (mut last_err, mut rejected) = ([0.0f32; 2], 0u32);
+    for k in 0..STEPS {
+        let r = reference(k);
+        let (y, ok) = faulty(k, [S::from_f64(x[PSI] as f64), S::from_f64(x[PHI] as f64)]);
+        let rs = [S::from_f64(r[0]), S::from_f64(r[1])];
+        let out = ctl.step_checked(&mut s, y, rs, ok, [true; 2]);
+        rejected += u32::from(out.fault);
+        sum.add(out.u[0].bits());
+        sum.add(out.u[1].bits());
+        let uf = [out.u[0].to_f64() as f32, out.u[1].to_f64() as f32];
+        plant.step(&mut x, uf, [0.0, 0.0], DT as f32);
+        sum.add(x[PSI].to_bits());
+        sum.add(x[PHI].to_bits());
+        last_err = [x[PSI] - r[0] as f32, x[PHI] - r[1] as f32];
+    }
+    Ok((sum.0, last_err, rejected))
 }
 
 /// Runs the scenario; `record` receives the measurement and reference of samples

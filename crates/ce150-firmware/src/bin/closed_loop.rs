@@ -7,7 +7,7 @@
 use core::arch::asm;
 
 use ce150_core::{Controller, ControllerState, Scalar};
-use ce150_firmware::{Bits, RECORDED, controller, run};
+use ce150_firmware::{Bits, RECORDED, controller, run, run_faulty};
 use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
@@ -106,9 +106,14 @@ fn main() -> ! {
     }
     let stack_bytes = 4 * (PAINT_WORDS - untouched);
 
+    // The fault scenario, after the measurements (not traced: another call site).
+    let Ok((faults, fe, rejected)) = run_faulty(&ctl) else {
+        fail("plant parameters rejected")
+    };
+
     let per_step = replay_ticks as f32 * instr_per_tick / RECORDED as f32;
     hprintln!(
-        "target={} scalar={} checksum={:08x} final_error_urad={:.3},{:.3}",
+        "target={} scalar={} checksum={:08x} final_error_urad={:.3},{:.3} fault_run={:08x} fault_run_error_urad={:.3},{:.3} rejected={}",
         TARGET,
         if cfg!(target_abi = "eabihf") {
             "F32"
@@ -117,7 +122,11 @@ fn main() -> ! {
         },
         summary.checksum,
         summary.final_error[0] * 1e6,
-        summary.final_error[1] * 1e6
+        summary.final_error[1] * 1e6,
+        faults,
+        fe[0] * 1e6,
+        fe[1] * 1e6,
+        rejected
     );
     hprintln!(
         "instructions_per_step={:.1} closed_loop_instructions_per_sample={:.0} calibration_instructions_per_tick={:.3} stack_bytes={} state_bytes={} config_bytes={} replay={:08x}",

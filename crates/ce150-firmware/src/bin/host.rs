@@ -1,6 +1,6 @@
 //! The firmware's scenario on the build machine: the reference the QEMU runs must match.
 use ce150_core::{ConfigError, I8F24, Scalar};
-use ce150_firmware::{Bits, F32, controller, run};
+use ce150_firmware::{Bits, F32, controller, run, run_faulty};
 
 fn report<S: Scalar + Bits>(name: &str) -> Result<(), ConfigError> {
     let s = run(
@@ -8,11 +8,14 @@ fn report<S: Scalar + Bits>(name: &str) -> Result<(), ConfigError> {
         |_, _, _| {},
         |c, s, y, r| c.step(s, y, r).u,
     )?;
+    let (faults, fe, rejected) = run_faulty(&controller::<S>()?)?;
     println!(
-        "scalar={name} checksum={:08x} final_error_urad={:.3},{:.3}",
+        "scalar={name} checksum={:08x} final_error_urad={:.3},{:.3} fault_run={faults:08x} fault_run_error_urad={:.3},{:.3} rejected={rejected}",
         s.checksum,
         s.final_error[0] * 1e6,
-        s.final_error[1] * 1e6
+        s.final_error[1] * 1e6,
+        fe[0] * 1e6,
+        fe[1] * 1e6
     );
     Ok(())
 }
