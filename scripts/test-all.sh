@@ -30,13 +30,16 @@ bash scripts/check-msrv.sh
 echo "== instruction counts (Callgrind, 10 % regression bound)"
 bash scripts/check-instructions.sh
 
+echo "== negative controls: golden table, no-allocation test, Callgrind bound"
+bash scripts/negative-controls.sh golden no-alloc callgrind
+
 echo "== no_std targets"
 bash scripts/check-no-std.sh
 
 echo "== firmware under QEMU"
 bash scripts/check-firmware.sh
 
-echo "== fuzz (libFuzzer, 15 s per target)"
+echo "== fuzz (libFuzzer, 15 s per target, after its negative control)"
 bash scripts/fuzz.sh
 
 echo "== Python"

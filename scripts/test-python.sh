@@ -39,3 +39,6 @@ bash scripts/check-python-lint.sh "$TEST_VENV"
 echo "== pytest"
 # Run from outside the source tree so `import ce150` is the installed wheel.
 (cd python/tests && "../../$TEST_VENV/bin/python" -m pytest -q -p no:cacheprovider .)
+
+echo "== soak, 10 simulated minutes (the 24-hour run: python scripts/soak.py)"
+"$TEST_VENV/bin/python" scripts/soak.py --hours 0.16667 --period 120 --check

@@ -52,6 +52,8 @@ class SimulationResult:
     arrays: Dict[str, np.ndarray]
     metrics: Dict[str, Dict[str, float]]
     table: str
+    #: One array entry per this many controller samples (the metrics are at the full rate).
+    every: int = 1
 
     def __getattr__(self, name: str) -> np.ndarray:
         arrays: Dict[str, np.ndarray] = self.__dict__.get("arrays", {})
@@ -61,7 +63,13 @@ class SimulationResult:
 
     def to_mcap(self, path: Union[str, "os.PathLike[str]"], *, force: bool = False) -> str:
         """Writes the MCAP log `ce150-sim run` writes (atomically; an existing file is kept
-        unless ``force``). Returns the path."""
+        unless ``force``). Returns the path. Needs every channel at the full rate: for a
+        decimated or partial log, ``ce150-sim run --log-every N --channels ...``."""
+        if self.every != 1:
+            raise ValueError(
+                f"to_mcap needs the full-rate arrays (this result keeps 1 sample in {self.every});"
+                " run ce150-sim run --log-every for a decimated log"
+            )
         return os.fspath(
             _native.write_mcap(
                 self.scenario, self.arrays, os.fspath(path), preset=self.preset, force=force
@@ -69,7 +77,13 @@ class SimulationResult:
         )
 
 
-def simulate(scenario: ScenarioLike, **overrides: Any) -> SimulationResult:
+def simulate(
+    scenario: ScenarioLike,
+    *,
+    every: int = 1,
+    channels: Optional[Sequence[str]] = None,
+    **overrides: Any,
+) -> SimulationResult:
     """Runs a scenario (a built-in name, a TOML path or a Scenario) with the GIL released.
 
     ``preset`` runs another preset than the scenario's, as ``ce150-sim run --preset`` does: with
@@ -77,7 +91,17 @@ def simulate(scenario: ScenarioLike, **overrides: Any) -> SimulationResult:
     Other ``overrides`` are those of ``Scenario.replace`` (``duration``, ``dt``, ``substeps``,
     ``uncertainty``, ``plant_seed``, ``gains``, ...). The numbers are those of ``ce150-sim run``
     for the same scenario, bit for bit.
+
+    ``every=N`` keeps one sample in N and ``channels=[...]`` only those arrays (channel names or
+    topics such as ``"/state"``; ``t`` always), so long runs fit in memory; the metrics are
+    computed at the full rate either way.
     """
+    if not isinstance(every, int) or isinstance(every, bool):
+        raise TypeError(f"every: expected an int, got {type(every).__name__}")
+    if channels is not None and (
+        isinstance(channels, str) or not all(isinstance(c, str) for c in channels)
+    ):
+        raise TypeError("channels: expected a list of channel or topic names")
     sc = _scenario(scenario)
     preset = overrides.pop("preset", None)
     if preset is not None and not isinstance(preset, str):
@@ -85,8 +109,9 @@ def simulate(scenario: ScenarioLike, **overrides: Any) -> SimulationResult:
     if overrides:
         sc = sc.replace(**overrides)
     p = preset if preset is not None else sc.preset
-    arrays, metrics, table = _native.simulate(sc, preset=p)
-    return SimulationResult(sc, p, arrays, metrics, table)
+    names = None if channels is None else list(channels)
+    arrays, metrics, table = _native.simulate(sc, preset=p, every=every, channels=names)
+    return SimulationResult(sc, p, arrays, metrics, table, every)
 
 
 @dataclass

@@ -172,7 +172,11 @@ class Scenario:
     def __eq__(self, other: object, /) -> bool: ...
 
 def simulate(
-    scenario: Scenario, *, preset: Optional[str] = None
+    scenario: Scenario,
+    *,
+    preset: Optional[str] = None,
+    every: int = 1,
+    channels: Optional[List[str]] = None,
 ) -> Tuple[Dict[str, npt.NDArray[Any]], _Metrics, str]: ...
 def write_mcap(
     scenario: Scenario,

@@ -106,3 +106,49 @@ def test_a_plant_shared_by_two_threads_says_so():
     t.join()
     assert all("borrowed" in e for e in errors), errors
     assert np.all(np.isfinite(p.state))
+
+
+def test_to_mcap_from_eight_threads_to_one_path_gives_one_file_and_seven_clear_errors(tmp_path):
+    r = ce150.simulate("nominal", duration=2.0)
+    target = tmp_path / "one.mcap"
+    results: list = []
+
+    def write() -> None:
+        try:
+            results.append(r.to_mcap(target))
+        except FileExistsError as e:
+            results.append(e)
+        except OSError as e:  # reserved by a writer still going
+            results.append(e)
+
+    threads = [threading.Thread(target=write) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    written = [x for x in results if isinstance(x, str)]
+    errors = [x for x in results if isinstance(x, OSError)]
+    assert len(written) == 1 and len(errors) == 7, results
+    for e in errors:
+        assert "one.mcap" in str(e) and ("exists" in str(e) or "being written" in str(e)), e
+    assert sorted(os.listdir(tmp_path)) == ["one.mcap"]
+    assert ce150.read_mcap(target).arrays["elevation"].shape == (2000,)
+
+
+def test_every_and_channels_keep_fewer_samples_with_the_full_rate_metrics():
+    full = ce150.simulate("nominal", duration=5.0)
+    part = ce150.simulate("nominal", duration=5.0, every=10, channels=["elevation", "/command"])
+    assert part.metrics == full.metrics and part.table == full.table
+    assert set(part.arrays) == {
+        "t", "elevation", "u1", "u2", "main_torque", "tail_torque", "u1_saturated", "u2_saturated"
+    }
+    assert np.array_equal(part.elevation, full.elevation[::10])
+    assert np.array_equal(part.t, full.t[::10])
+    with pytest.raises(ValueError, match="unknown channel"):
+        ce150.simulate("nominal", duration=1.0, channels=["bogus"])
+    with pytest.raises(ValueError, match="every must be at least 1"):
+        ce150.simulate("nominal", duration=1.0, every=0)
+    with pytest.raises(ValueError, match="full-rate"):
+        part.to_mcap("never.mcap")
+    with pytest.raises(MemoryError, match="stream a log"):
+        ce150.simulate("nominal", duration=1e7)

@@ -9,7 +9,9 @@ use std::time::Duration;
 
 use ce150_core::Preset;
 use ce150_sim::log::LogError;
+use ce150_sim::log::LogOptions;
 use ce150_sim::metrics::{self, AxisMetrics, METRICS};
+use ce150_sim::simulate::Stopped;
 use ce150_sim::sweep::SweepConfig;
 use ce150_sim::trace::ColumnMut;
 use ce150_sim::{AXES, CHANNELS, Run, Scenario, Trace};
@@ -91,26 +93,77 @@ fn axis_metrics_from(d: &Bound<'_, PyAny>) -> PyResult<AxisMetrics> {
     Ok(m)
 }
 
+/// Largest trace `simulate` keeps in memory, bytes (logs of any length stream from the CLI).
+const MAX_TRACE_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
+
 /// Runs `scenario` with `preset` (its own if None; another preset runs without the scenario's
-/// gain overrides). Returns (arrays, metrics, table): one array per channel (`CHANNELS`, one
-/// entry per controller sample), the metrics per axis in SI units, and the table
-/// `ce150-sim run` prints.
+/// gain overrides). Returns (arrays, metrics, table): one array per channel (`CHANNELS`, or the
+/// `channels` named, with `t` always), one entry per `every` controller samples; the metrics
+/// per axis in SI units, at the full rate; and the table `ce150-sim run` prints.
 #[pyfunction]
-#[pyo3(signature = (scenario, *, preset = None))]
+#[pyo3(signature = (scenario, *, preset = None, every = 1, channels = None))]
 pub fn simulate<'py>(
     py: Python<'py>,
     scenario: PyRef<'py, PyScenario>,
     preset: Option<&str>,
+    every: usize,
+    channels: Option<Vec<String>>,
 ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>, String)> {
     let sc = scenario.0.clone();
     let p = preset_of(&sc, preset)?;
-    let mut run = interruptible(py, |cancel| ce150_sim::run(&sc, Some(p), Some(cancel)))?
-        .map_err(errors::sim)?;
-    let table = run.table();
-    let metrics = metrics_dict(py, &run.metrics)?;
+    if every == 0 {
+        return Err(errors::value("every must be at least 1 (got 0)"));
+    }
+    let selected = match &channels {
+        Some(names) => {
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            Some(LogOptions::select(&names).map_err(|e| errors::value(format!("channels: {e}")))?)
+        }
+        None => None,
+    };
+    let kept = selected.as_ref().map_or(CHANNELS.len(), |v| v.len() + 1);
+    let bytes = sc.samples() as f64 / every as f64 * kept as f64 * 8.0;
+    if bytes > MAX_TRACE_BYTES {
+        return Err(pyo3::exceptions::PyMemoryError::new_err(format!(
+            "{} samples of {kept} channels take {:.1} GiB; keep fewer (every=, channels=) or \
+             stream a log of any length with `ce150-sim run`",
+            sc.samples() / every,
+            bytes / (1u64 << 30) as f64
+        )));
+    }
+    let (mut trace, summary) = interruptible(py, |cancel| {
+        let mut trace = Trace::with_capacity(sc.samples().div_ceil(every));
+        let mut k = 0usize;
+        let summary = ce150_sim::run::run_streamed::<std::convert::Infallible>(
+            &sc,
+            Some(p),
+            Some(cancel),
+            |s| {
+                if k.is_multiple_of(every) {
+                    trace.push(s);
+                }
+                k += 1;
+                Ok(())
+            },
+        );
+        (trace, summary)
+    })?;
+    let summary = summary.map_err(|e| match e {
+        Stopped::Sim(e) => errors::sim(e),
+        Stopped::Recorder(never) => match never {},
+    })?;
+    let table = summary.table();
+    let metrics = metrics_dict(py, &summary.metrics)?;
     let arrays = PyDict::new(py);
     for c in &CHANNELS {
-        match c.column_mut(&mut run.trace) {
+        let wanted = c.name == "t"
+            || selected
+                .as_ref()
+                .is_none_or(|v| v.iter().any(|s| s.name == c.name));
+        if !wanted {
+            continue;
+        }
+        match c.column_mut(&mut trace) {
             ColumnMut::Number(v) => arrays.set_item(c.name, std::mem::take(v).into_pyarray(py))?,
             ColumnMut::Boolean(v) => arrays.set_item(c.name, std::mem::take(v).into_pyarray(py))?,
         }

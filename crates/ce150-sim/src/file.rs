@@ -15,7 +15,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::gains::{self, Gains};
-use crate::scenario::{Disturbance, Initial, Program, Scenario, Segment};
+use crate::scenario::{Disturbance, FaultKind, Initial, Program, Scenario, Segment, SensorFault};
 use crate::trace::AXES;
 
 use ce150_core::DEG;
@@ -79,6 +79,17 @@ struct FileScenario {
     disturbance: Option<FileAxes<FileDisturbance>>,
     plant: Option<FilePlant>,
     sensor: Option<FileSensor>,
+    fault: Option<Vec<FileFault>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileFault {
+    kind: Spanned<String>,
+    axis: Option<Spanned<String>>,
+    at: Spanned<f64>,
+    duration: Spanned<f64>,
+    every: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -333,6 +344,45 @@ impl Reader<'_> {
             }
             if let Some(seed) = s.seed {
                 sc.sensor.seed = seed;
+            }
+        }
+        if let Some(faults) = f.fault {
+            sc.faults.clear();
+            for (i, ff) in faults.iter().enumerate() {
+                let base = format!("fault[{i}]");
+                let kind = match ff.kind.get_ref().as_str() {
+                    "nan" => FaultKind::Nan,
+                    "stuck" => FaultKind::Stuck,
+                    other => {
+                        return Err(self.error(
+                            Some(ff.kind.span()),
+                            format!("unknown fault kind {other:?} (kinds: nan, stuck)"),
+                        ));
+                    }
+                };
+                let axis = match ff.axis.as_ref().map(|a| a.get_ref().as_str()) {
+                    None | Some("both") => None,
+                    Some(a) => match AXES.iter().position(|x| *x == a) {
+                        Some(i) => Some(i),
+                        None => {
+                            let span = ff.axis.as_ref().map(Spanned::span);
+                            return Err(self.error(
+                                span,
+                                format!("unknown axis {a:?} (elevation, azimuth or both)"),
+                            ));
+                        }
+                    },
+                };
+                sc.faults.push(SensorFault {
+                    kind,
+                    axis,
+                    at: self.num(format!("{base}.at"), &ff.at),
+                    duration: self.num(format!("{base}.duration"), &ff.duration),
+                    every: ff
+                        .every
+                        .as_ref()
+                        .map(|e| self.num(format!("{base}.every"), e)),
+                });
             }
         }
         Ok(sc)

@@ -17,7 +17,7 @@ pub mod trace;
 pub mod validate;
 
 pub use builtin::builtin;
-pub use run::{ResolveError, Run, compare, resolve, run};
+pub use run::{ResolveError, Run, Summary, compare, resolve, run, run_logged, run_summary};
 pub use scenario::Scenario;
 pub use simulate::{SimError, simulate};
 pub use trace::{AXES, CHANNELS, Trace};

@@ -12,14 +12,16 @@ use ce150_core::{Params, Preset};
 use ce150_sim::log::LogError;
 use ce150_sim::metrics::METRICS;
 use ce150_sim::sweep::{SweepConfig, SweepResult};
-use ce150_sim::{AXES, Run, Scenario, SimError, output, report};
+use ce150_sim::{AXES, Scenario, SimError, output, report};
 
 const USAGE: &str = "usage:
   ce150-sim list
       list the built-in scenarios
   ce150-sim run SCENARIO [--preset NAME] [--out FILE.mcap] [--no-log] [--force]
-      run a scenario, print its metrics and write an MCAP log
-      (default log: runs/SCENARIO-PRESET.mcap, never overwriting)
+                [--log-every N | --log-rate HZ] [--channels NAME,...]
+      run a scenario, print its metrics and stream an MCAP log as it runs
+      (default log: runs/SCENARIO-PRESET.mcap, never overwriting; --log-every/--log-rate
+      record one sample in N, --channels some channels or /topics; metrics at the full rate)
   ce150-sim compare SCENARIO [--csv FILE] [--md FILE] [--force]
       run every preset on a scenario and print one table
   ce150-sim sweep SCENARIO [-n N] [--uncertainty F] [--seed S] [--preset NAME]
@@ -108,7 +110,13 @@ fn run(args: &[String]) -> Result<(), Failure> {
         }
         "run" => cmd_run(&Opts::parse(
             rest,
-            &["--preset", "--out"],
+            &[
+                "--preset",
+                "--out",
+                "--log-every",
+                "--log-rate",
+                "--channels",
+            ],
             &["--no-log", "--force"],
         )?),
         "compare" => cmd_compare(&Opts::parse(rest, &["--csv", "--md"], &["--force"])?),
@@ -217,17 +225,15 @@ fn sim_failure(e: SimError) -> Failure {
     }
 }
 
-fn run_scenario(sc: &Scenario, preset: Option<Preset>) -> Result<Run, Failure> {
-    ce150_sim::run(sc, preset, Some(&CANCEL)).map_err(sim_failure)
-}
-
 /// An output opened before the work: an existing file without `force` (or anything but a
 /// regular file, device or FIFO) is a usage error (exit 2), another failure a runtime one.
 fn open_output(path: &Path, force: bool) -> Result<output::AtomicFile, Failure> {
     output::AtomicFile::create(path, force).map_err(|e| {
         if matches!(
             e.error.kind(),
-            std::io::ErrorKind::AlreadyExists | std::io::ErrorKind::InvalidInput
+            std::io::ErrorKind::AlreadyExists
+                | std::io::ErrorKind::InvalidInput
+                | std::io::ErrorKind::ResourceBusy
         ) {
             Usage(e.to_string())
         } else {
@@ -259,6 +265,37 @@ fn safe_file_stem(name: &str) -> String {
     stem
 }
 
+/// The log options of `run`: decimation and channels, checked before the run.
+fn log_options(o: &Opts, sc: &Scenario) -> Result<ce150_sim::log::LogOptions, Failure> {
+    use ce150_sim::log::LogOptions;
+    let mut opts = LogOptions::default();
+    match (o.value("--log-every"), o.value("--log-rate")) {
+        (Some(_), Some(_)) => {
+            return Err(Usage(
+                "--log-every and --log-rate exclude each other".into(),
+            ));
+        }
+        (Some(_), None) => {
+            opts.every = o.parsed("--log-every", 1usize, "a whole number of samples")?;
+            if opts.every == 0 {
+                return Err(Usage("--log-every must be at least 1 (got 0)".into()));
+            }
+        }
+        (None, Some(_)) => {
+            let rate = o.parsed("--log-rate", 0.0f64, "a rate in Hz")?;
+            opts.every = LogOptions::every_for_rate(rate, sc.dt)
+                .map_err(|e| Usage(format!("--log-rate: {e}")))?;
+        }
+        (None, None) => {}
+    }
+    if let Some(list) = o.value("--channels") {
+        let names: Vec<&str> = list.split(',').map(str::trim).collect();
+        opts.channels =
+            Some(LogOptions::select(&names).map_err(|e| Usage(format!("--channels: {e}")))?);
+    }
+    Ok(opts)
+}
+
 fn cmd_run(o: &Opts) -> Result<(), Failure> {
     let sc = o.scenario()?;
     let preset = o.preset()?.unwrap_or(sc.preset);
@@ -266,6 +303,10 @@ fn cmd_run(o: &Opts) -> Result<(), Failure> {
     if o.flag("--no-log") && o.value("--out").is_some() {
         return Err(Usage("--out and --no-log exclude each other".into()));
     }
+    let options = log_options(o, &sc)?;
+    // The scenario is checked before any file is made for its log.
+    sc.validate(&Params::default())
+        .map_err(|e| Usage(e.to_string()))?;
     // Opened before the run, not after it: an existing target, or one that cannot be created,
     // fails at once.
     let file = if o.flag("--no-log") {
@@ -282,18 +323,55 @@ fn cmd_run(o: &Opts) -> Result<(), Failure> {
                 .map_err(|e| Runtime(e.to_string()))?,
         )
     };
-    let run = run_scenario(&sc, Some(preset))?;
-    let mut text = format!("scenario {}: {}\n{}", sc.name, sc.description, run.table());
-    if let Some(file) = file {
-        match ce150_sim::log::write_log_to(file, &sc, &run, Some(&CANCEL)) {
-            Ok(p) => {
-                let _ = writeln!(text, "log: {} ({} samples)", p.display(), run.trace.len());
-            }
-            Err(LogError::Cancelled) => {
-                return Err(Cancelled("interrupted; no log written".into()));
-            }
-            Err(e) => return Err(Runtime(e.to_string())),
+    if let Some(f) = &file {
+        let need = ce150_sim::log::estimated_size(sc.samples(), &options);
+        let dir = f.target().parent().unwrap_or(Path::new("."));
+        if let Some(free) = ce150_sim::log::free_space(dir)
+            && need > free
+        {
+            return Err(Usage(format!(
+                "the log would take about {:.1} GB and {} has {:.1} GB free (record less: \
+                 --log-every, --channels; or --no-log)",
+                need / 1e9,
+                f.target().display(),
+                free / 1e9
+            )));
         }
+    }
+    let (summary, log) = match file {
+        None => (
+            ce150_sim::run_summary(&sc, Some(preset), Some(&CANCEL)).map_err(sim_failure)?,
+            None,
+        ),
+        Some(file) => {
+            match ce150_sim::run_logged(&sc, Some(preset), Some(&CANCEL), file, &options) {
+                Ok((s, path, recorded)) => (s, Some((path, recorded))),
+                Err(ce150_sim::run::LoggedError::Sim(SimError::Cancelled(_))) => {
+                    return Err(Cancelled("interrupted; no log written".into()));
+                }
+                Err(ce150_sim::run::LoggedError::Sim(e)) => return Err(sim_failure(e)),
+                Err(ce150_sim::run::LoggedError::Log(LogError::Cancelled)) => {
+                    return Err(Cancelled("interrupted; no log written".into()));
+                }
+                Err(ce150_sim::run::LoggedError::Log(e)) => return Err(Runtime(e.to_string())),
+            }
+        }
+    };
+    let mut text = format!(
+        "scenario {}: {}\n{}",
+        sc.name,
+        sc.description,
+        summary.table()
+    );
+    if summary.rejected > 0 || summary.injected > 0 {
+        let _ = writeln!(
+            text,
+            "faults: {} samples rejected by the fault policy, {} with an injected sensor fault",
+            summary.rejected, summary.injected
+        );
+    }
+    if let Some((p, recorded)) = log {
+        let _ = writeln!(text, "log: {} ({recorded} samples)", p.display());
     }
     emit(&text)
 }
@@ -317,7 +395,7 @@ fn cmd_compare(o: &Opts) -> Result<(), Failure> {
         Usage(msg) => Usage(format!("preset {:?}: {msg}", p.name())),
         e => e,
     })?;
-    let rows: Vec<report::Row> = runs.iter().flat_map(Run::rows).collect();
+    let rows: Vec<report::Row> = runs.iter().flat_map(ce150_sim::Summary::rows).collect();
     let md = report::markdown(&rows);
     let mut text = format!("scenario {}: {}\n{md}", sc.name, sc.description);
     for (flag, mut f) in files {

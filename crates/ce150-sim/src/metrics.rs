@@ -1,6 +1,6 @@
 //! Tracking and control-effort metrics of a trace, per axis.
 
-use crate::scenario::{Program, Scenario};
+use crate::scenario::{Program, Scenario, Step};
 use crate::trace::Trace;
 
 /// Seconds at the end of each step over which the steady-state error is taken.
@@ -122,82 +122,207 @@ pub struct StepMetrics {
     pub sse_max: f64,
 }
 
+/// The metrics of one axis computed online, one sample at a time, so a run of any length needs
+/// no trace: [`axis`] and [`steps`] feed a recorded trace through it, a streamed run feeds it as
+/// it goes. Same operations in the same order either way, so the same numbers, bit for bit.
+#[derive(Clone, Debug)]
+pub struct AxisAccumulator {
+    dt: f64,
+    /// Pole of the chattering high-pass's low-pass at [`CHATTER_CORNER_HZ`].
+    pole: f64,
+    m: AxisMetrics,
+    previous_u: Option<f64>,
+    low_pass: f64,
+    chatter_sum: f64,
+    n: usize,
+    first_q: Option<f64>,
+    holds: Vec<Step>,
+    steps: Vec<StepAccumulator>,
+    current: usize,
+}
+
+/// One hold's running figures.
+#[derive(Clone, Copy, Debug)]
+struct StepAccumulator {
+    m: StepMetrics,
+    /// Step height, rad (known at the hold's first sample).
+    height: Option<f64>,
+    last_out: f64,
+    sum: f64,
+    count: usize,
+}
+
+impl AxisAccumulator {
+    /// For the holds of `program` over a run of `duration` s sampled every `dt` s.
+    pub fn new(program: &Program, dt: f64, duration: f64) -> Self {
+        let holds = program.holds(duration);
+        let steps = holds
+            .iter()
+            .map(|h| StepAccumulator {
+                m: StepMetrics {
+                    t0: h.t0,
+                    ..StepMetrics::default()
+                },
+                height: None,
+                last_out: h.t0,
+                sum: 0.0,
+                count: 0,
+            })
+            .collect();
+        Self {
+            dt,
+            pole: libm::exp(-2.0 * std::f64::consts::PI * CHATTER_CORNER_HZ * dt),
+            m: AxisMetrics::default(),
+            previous_u: None,
+            low_pass: 0.0,
+            chatter_sum: 0.0,
+            n: 0,
+            first_q: None,
+            holds,
+            steps,
+            current: 0,
+        }
+    }
+
+    /// The hold's height: from the level before it (the first hold: from the run's first
+    /// value) to its level.
+    fn height(&self, k: usize) -> f64 {
+        let h = &self.holds[k];
+        let from = h.from.unwrap_or_else(|| self.first_q.unwrap_or(h.to));
+        h.to - from
+    }
+
+    /// One sample at time `t`: angle `q` and raw reference `r` (rad), command `u` (MU),
+    /// whether it was limited. Samples come in time order.
+    pub fn push(&mut self, t: f64, q: f64, r: f64, u: f64, saturated: bool) {
+        let dt = self.dt;
+        let e = q - r;
+        self.m.iae += e.abs() * dt;
+        self.m.ise += e * e * dt;
+        self.m.itae += t * e.abs() * dt;
+        if saturated {
+            self.m.saturated_time += dt;
+        }
+        if let Some(p) = self.previous_u {
+            self.m.total_variation += (u - p).abs();
+        }
+        self.previous_u = Some(u);
+        // First-order low-pass at the corner; the residual is the chattering.
+        if self.n == 0 {
+            self.low_pass = u;
+            self.first_q = Some(q);
+        }
+        self.low_pass = self.pole * self.low_pass + (1.0 - self.pole) * u;
+        self.chatter_sum += (u - self.low_pass) * (u - self.low_pass);
+        self.n += 1;
+        // Holds are sorted and do not overlap: the sample belongs to the current one, if any.
+        while self.current < self.holds.len() && t >= self.holds[self.current].t1 {
+            self.current += 1;
+        }
+        let k = self.current;
+        if k >= self.holds.len() || t < self.holds[k].t0 {
+            return;
+        }
+        let (to, t1) = (self.holds[k].to, self.holds[k].t1);
+        let h = match self.steps[k].height {
+            Some(h) => h,
+            None => {
+                let h = self.height(k);
+                self.steps[k].height = Some(h);
+                h
+            }
+        };
+        let st = &mut self.steps[k];
+        let e = q - to;
+        if h.abs() > 1e-9 {
+            st.m.overshoot = st.m.overshoot.max(e * h.signum() / h.abs());
+            if e.abs() > 0.02 * h.abs() {
+                st.last_out = t;
+            }
+        }
+        if t >= t1 - STEADY_WINDOW {
+            st.sum += e.abs();
+            st.count += 1;
+            st.m.sse_max = st.m.sse_max.max(e.abs());
+        }
+    }
+
+    /// Each hold's figures.
+    pub fn steps(&self) -> Vec<StepMetrics> {
+        (0..self.steps.len())
+            .map(|k| {
+                let st = &self.steps[k];
+                let h = st.height.unwrap_or_else(|| self.height(k));
+                let mut m = st.m;
+                m.settling = if h.abs() > 1e-9 {
+                    st.last_out - m.t0
+                } else {
+                    0.0
+                };
+                m.sse_mean = if st.count > 0 {
+                    st.sum / st.count as f64
+                } else {
+                    0.0
+                };
+                m
+            })
+            .collect()
+    }
+
+    /// The axis's metrics over the samples so far.
+    pub fn finish(&self) -> AxisMetrics {
+        let mut m = self.m;
+        m.chatter_rms = if self.n == 0 {
+            0.0
+        } else {
+            (self.chatter_sum / self.n as f64).sqrt()
+        };
+        for s in self.steps() {
+            m.overshoot = m.overshoot.max(100.0 * s.overshoot);
+            m.settling = m.settling.max(s.settling);
+            m.sse_mean = m.sse_mean.max(s.sse_mean);
+            m.sse_max = m.sse_max.max(s.sse_max);
+        }
+        m
+    }
+}
+
+/// Both axes' accumulators for a run of `sc`.
+pub fn accumulators(sc: &Scenario) -> [AxisAccumulator; 2] {
+    [0, 1].map(|a| AxisAccumulator::new(&sc.reference[a], sc.dt, sc.duration))
+}
+
+/// Feeds one sample to both axes' accumulators.
+pub fn push(acc: &mut [AxisAccumulator; 2], s: &crate::trace::Sample) {
+    for (a, m) in acc.iter_mut().enumerate() {
+        m.push(s.t, s.q[a], s.r[a], s.u[a], s.saturated[a]);
+    }
+}
+
+fn fed(tr: &Trace, program: &Program, axis: usize, dt: f64, duration: f64) -> AxisAccumulator {
+    let mut acc = AxisAccumulator::new(program, dt, duration);
+    for i in 0..tr.t.len() {
+        acc.push(
+            tr.t[i],
+            tr.q[axis][i],
+            tr.r[axis][i],
+            tr.u[axis][i],
+            tr.saturated[axis][i],
+        );
+    }
+    acc
+}
+
 /// Metrics of each hold of `program` on axis `axis` (holds of zero height get overshoot and
 /// settling 0; the first hold steps from the trace's first value).
 pub fn steps(tr: &Trace, program: &Program, axis: usize, duration: f64) -> Vec<StepMetrics> {
-    let mut out = Vec::new();
-    for st in program.holds(duration) {
-        let (t0, t1, to) = (st.t0, st.t1, st.to);
-        let from = st
-            .from
-            .unwrap_or_else(|| tr.q[axis].first().copied().unwrap_or(to));
-        let h = to - from;
-        let mut m = StepMetrics {
-            t0,
-            ..StepMetrics::default()
-        };
-        let mut last_out = t0;
-        let (mut sum, mut cnt) = (0.0, 0usize);
-        // The trace's times are sorted: each hold reads only its own samples, so the metrics of
-        // a program of many holds cost samples + holds, not their product.
-        let first = tr.t.partition_point(|&t| t < t0);
-        let end = tr.t.partition_point(|&t| t < t1);
-        for i in first..end {
-            let t = tr.t[i];
-            let e = tr.q[axis][i] - to;
-            if h.abs() > 1e-9 {
-                m.overshoot = m.overshoot.max(e * h.signum() / h.abs());
-                if e.abs() > 0.02 * h.abs() {
-                    last_out = t;
-                }
-            }
-            if t >= t1 - STEADY_WINDOW {
-                sum += e.abs();
-                cnt += 1;
-                m.sse_max = m.sse_max.max(e.abs());
-            }
-        }
-        m.settling = if h.abs() > 1e-9 { last_out - t0 } else { 0.0 };
-        m.sse_mean = if cnt > 0 { sum / cnt as f64 } else { 0.0 };
-        out.push(m);
-    }
-    out
+    // dt matters only to the integrals, which `steps` does not report.
+    fed(tr, program, axis, 1.0, duration).steps()
 }
 
 /// Metrics of axis `axis` (0 = elevation, 1 = azimuth) of a trace sampled every `dt` s.
 pub fn axis(tr: &Trace, program: &Program, axis: usize, dt: f64, duration: f64) -> AxisMetrics {
-    let mut m = AxisMetrics::default();
-    for i in 0..tr.t.len() {
-        let e = tr.q[axis][i] - tr.r[axis][i];
-        m.iae += e.abs() * dt;
-        m.ise += e * e * dt;
-        m.itae += tr.t[i] * e.abs() * dt;
-        if tr.saturated[axis][i] {
-            m.saturated_time += dt;
-        }
-    }
-    let u = &tr.u[axis];
-    m.total_variation = u.windows(2).map(|w| (w[1] - w[0]).abs()).sum();
-    // First-order low-pass at the corner; the residual is the chattering.
-    let a = libm::exp(-2.0 * std::f64::consts::PI * CHATTER_CORNER_HZ * dt);
-    let mut lp = u.first().copied().unwrap_or(0.0);
-    let mut acc = 0.0;
-    for &v in u {
-        lp = a * lp + (1.0 - a) * v;
-        acc += (v - lp) * (v - lp);
-    }
-    m.chatter_rms = if u.is_empty() {
-        0.0
-    } else {
-        (acc / u.len() as f64).sqrt()
-    };
-    for s in steps(tr, program, axis, duration) {
-        m.overshoot = m.overshoot.max(100.0 * s.overshoot);
-        m.settling = m.settling.max(s.settling);
-        m.sse_mean = m.sse_mean.max(s.sse_mean);
-        m.sse_max = m.sse_max.max(s.sse_max);
-    }
-    m
+    fed(tr, program, axis, dt, duration).finish()
 }
 
 #[cfg(test)]

@@ -24,6 +24,79 @@ pub struct AtomicFile {
     writer: Option<Sink>,
     /// A default name (`dir/stem.ext`): if another run takes it first, the next free one.
     default_name: Option<(PathBuf, String, String)>,
+    /// The target reserved for this writer while it runs.
+    reservation: Option<Reservation>,
+}
+
+/// A target reserved by one writer, from before its run until its commit: `.NAME.lock` beside
+/// it, holding the writer's process id. A second writer of the same target is refused at once
+/// (before its run) while the first one lives; the lock of a dead process is taken over.
+#[derive(Debug)]
+struct Reservation(PathBuf);
+
+/// Whether process `pid` runs (true where that cannot be checked, so a lock is kept).
+fn process_alive(pid: u32) -> bool {
+    pid == std::process::id()
+        || !Path::new("/proc/self").exists()
+        || Path::new(&format!("/proc/{pid}")).exists()
+}
+
+fn lock_path(dir: &Path, name: &str) -> PathBuf {
+    dir.join(format!(".{name}.lock"))
+}
+
+impl Reservation {
+    fn take(dir: &Path, name: &str) -> io::Result<Self> {
+        let path = lock_path(dir, name);
+        for _ in 0..3 {
+            match File::options().write(true).create_new(true).open(&path) {
+                Ok(mut f) => {
+                    write!(f, "{}", std::process::id())?;
+                    return Ok(Self(path));
+                }
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {
+                    let holder = std::fs::read_to_string(&path)
+                        .ok()
+                        .and_then(|s| s.trim().parse::<u32>().ok());
+                    let fresh = path
+                        .metadata()
+                        .and_then(|m| m.modified())
+                        .ok()
+                        .and_then(|t| t.elapsed().ok())
+                        .is_some_and(|age| age.as_secs() < 10);
+                    match holder {
+                        Some(pid) if process_alive(pid) => {
+                            return Err(io::Error::new(
+                                io::ErrorKind::ResourceBusy,
+                                format!("is being written by another run (process {pid})"),
+                            ));
+                        }
+                        // Being written this very moment: busy, not stale.
+                        None if fresh => {
+                            return Err(io::Error::new(
+                                io::ErrorKind::ResourceBusy,
+                                "is being written by another run",
+                            ));
+                        }
+                        _ => {
+                            let _ = std::fs::remove_file(&path);
+                        }
+                    }
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        Err(io::Error::new(
+            io::ErrorKind::ResourceBusy,
+            "is being written by another run",
+        ))
+    }
+}
+
+impl Drop for Reservation {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
 }
 
 /// Where the bytes go until commit: the temporary file, or (for a device or FIFO, which cannot
@@ -93,7 +166,8 @@ fn existing(target: &Path) -> Existing {
     }
 }
 
-/// Removes the temporaries (`.NAME.PID-N.tmp`) in `dir` left by processes that no longer run.
+/// Removes the temporaries (`.NAME.PID-N.tmp`) and reservations (`.NAME.lock`) in `dir` left by
+/// processes that no longer run.
 /// Where process ids cannot be checked (no `/proc`), nothing is removed.
 pub fn remove_stale_temporaries(dir: &Path) {
     if !Path::new("/proc/self").exists() {
@@ -105,8 +179,19 @@ pub fn remove_stale_temporaries(dir: &Path) {
     for e in entries.flatten() {
         let name = e.file_name();
         let Some(name) = name.to_str() else { continue };
-        let Some(pid) = temporary_pid(name) else {
-            continue;
+        let pid = match temporary_pid(name) {
+            Some(pid) => pid,
+            // A reservation `.NAME.lock` holds its writer's process id.
+            None if name.starts_with('.') && name.ends_with(".lock") => {
+                match std::fs::read_to_string(e.path())
+                    .ok()
+                    .and_then(|s| s.trim().parse::<u32>().ok())
+                {
+                    Some(pid) => pid,
+                    None => continue,
+                }
+            }
+            None => continue,
         };
         if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
             let _ = std::fs::remove_file(e.path());
@@ -172,6 +257,7 @@ impl AtomicFile {
                     force,
                     writer: Some(Sink::Memory(Cursor::new(Vec::new()), file)),
                     default_name: None,
+                    reservation: None,
                 });
             }
             Existing::Refused(why) => {
@@ -189,6 +275,7 @@ impl AtomicFile {
             _ => PathBuf::from("."),
         };
         remove_stale_temporaries(&dir);
+        let reservation = Reservation::take(&dir, &name.to_string_lossy()).map_err(err)?;
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
         let tmp = dir.join(format!(
             ".{}.{}-{n}.tmp",
@@ -206,6 +293,7 @@ impl AtomicFile {
             force,
             writer: Some(Sink::File(BufWriter::with_capacity(1 << 20, file))),
             default_name: None,
+            reservation: Some(reservation),
         })
     }
 
@@ -214,9 +302,26 @@ impl AtomicFile {
     /// this one runs, [`AtomicFile::commit`] moves on to the next free name, so N runs started at
     /// once give N files.
     pub fn create_unused(dir: &Path, stem: &str, ext: &str) -> Result<Self, OutputError> {
-        let mut f = Self::create(&unused_path(dir, stem, ext), false)?;
-        f.default_name = Some((dir.to_path_buf(), stem.to_string(), ext.to_string()));
-        Ok(f)
+        let mut taken = 0;
+        loop {
+            let p = unused_path_after(dir, stem, ext, taken);
+            match Self::create(&p, false) {
+                Ok(mut f) => {
+                    f.default_name = Some((dir.to_path_buf(), stem.to_string(), ext.to_string()));
+                    return Ok(f);
+                }
+                // Taken or reserved meanwhile by another run: the next name.
+                Err(e)
+                    if matches!(
+                        e.error.kind(),
+                        io::ErrorKind::AlreadyExists | io::ErrorKind::ResourceBusy
+                    ) && taken < 10_000 =>
+                {
+                    taken = name_index(&p, stem, ext);
+                }
+                Err(e) => return Err(e),
+            }
+        }
     }
 
     /// The target path.
@@ -278,7 +383,28 @@ impl AtomicFile {
                 Ok(()) => return Ok(self.target.clone()),
                 Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {
                     if let Some((dir, stem, ext)) = &self.default_name {
-                        self.target = unused_path(dir, stem, ext);
+                        // Another run placed a file under this name first: the next one free
+                        // and not reserved by a run still going.
+                        let mut taken = name_index(&self.target, stem, ext);
+                        loop {
+                            let next = unused_path_after(dir, stem, ext, taken);
+                            let name = next.file_name().map(|n| n.to_string_lossy().into_owned());
+                            match Reservation::take(dir, &name.unwrap_or_default()) {
+                                Ok(r) => {
+                                    self.reservation = Some(r);
+                                    self.target = next;
+                                    break;
+                                }
+                                Err(_) if taken < 10_000 => taken = name_index(&next, stem, ext),
+                                Err(e) => {
+                                    let _ = std::fs::remove_file(&tmp);
+                                    return Err(OutputError {
+                                        path: next,
+                                        error: e,
+                                    });
+                                }
+                            }
+                        }
                         continue;
                     }
                     let _ = std::fs::remove_file(&tmp);
@@ -338,6 +464,45 @@ pub fn write_file(target: &Path, bytes: &[u8], force: bool) -> Result<PathBuf, O
         error,
     })?;
     f.commit()
+}
+
+/// The index of a default name: 1 for `stem.ext`, i for `stem-i.ext`.
+fn name_index(p: &Path, stem: &str, ext: &str) -> u32 {
+    let name = p
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    name.strip_prefix(stem)
+        .and_then(|r| r.strip_suffix(&format!(".{ext}")))
+        .and_then(|r| {
+            if r.is_empty() {
+                Some(1)
+            } else {
+                r.strip_prefix('-')?.parse().ok()
+            }
+        })
+        .unwrap_or(1)
+}
+
+/// The first default name after index `after` (0: from the start) that is neither taken nor
+/// reserved by a run still going.
+fn unused_path_after(dir: &Path, stem: &str, ext: &str, after: u32) -> PathBuf {
+    (after + 1..)
+        .map(|i| {
+            if i == 1 {
+                dir.join(format!("{stem}.{ext}"))
+            } else {
+                dir.join(format!("{stem}-{i}.{ext}"))
+            }
+        })
+        .find(|p| {
+            let name = p
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            p.symlink_metadata().is_err() && lock_path(dir, &name).symlink_metadata().is_err()
+        })
+        .unwrap_or_else(|| dir.join(format!("{stem}.{ext}")))
 }
 
 /// `dir/stem.ext`, or `dir/stem-2.ext`, `-3`, … : the first name not taken, for default output

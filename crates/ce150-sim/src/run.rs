@@ -5,17 +5,19 @@
 //! Gain overrides belong to the scenario's own preset: a run with another preset (`--preset`,
 //! `preset=`) runs that preset's published gains.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use ce150_core::{Params, Preset};
 
 use crate::file::FileError;
+use crate::log::{LogError, LogOptions, LogWriter};
 use crate::metrics::{self, AxisMetrics};
+use crate::output::AtomicFile;
 use crate::report::{self, Row};
 use crate::scenario::Scenario;
-use crate::simulate::{SimError, controller_config, simulate_in};
-use crate::trace::Trace;
+use crate::simulate::{SimError, Stopped, controller_config, simulate_each, simulate_in};
+use crate::trace::{Sample, Trace};
 
 /// A finished run: the preset it ran, every recorded signal and the metrics of both axes.
 #[derive(Clone, Debug, PartialEq)]
@@ -71,11 +73,137 @@ pub fn run(
     Ok(Run::from_trace(sc, p, trace))
 }
 
+/// What a run gives without its trace: the preset, the metrics and the sample count.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// The preset run.
+    pub preset: Preset,
+    /// Metrics (elevation, azimuth).
+    pub metrics: [AxisMetrics; 2],
+    /// Controller samples simulated.
+    pub samples: usize,
+    /// Samples the controller's fault policy rejected.
+    pub rejected: usize,
+    /// Samples with an injected sensor fault (the scenario's `faults`) on either axis.
+    pub injected: usize,
+}
+
+impl Summary {
+    /// The run's table rows (one per axis).
+    pub fn rows(&self) -> Vec<Row> {
+        report::rows(self.preset.name(), &self.metrics)
+    }
+
+    /// The Markdown table `ce150-sim run` prints.
+    pub fn table(&self) -> String {
+        report::markdown(&self.rows())
+    }
+}
+
+/// Runs `sc` with `preset` (its own if `None`) keeping no trace: each sample goes to the
+/// metrics, computed online, and to `record` (a streamed log, say). Memory does not grow with
+/// the duration.
+pub fn run_streamed<E>(
+    sc: &Scenario,
+    preset: Option<Preset>,
+    cancel: Option<&AtomicBool>,
+    mut record: impl FnMut(&Sample) -> Result<(), E>,
+) -> Result<Summary, Stopped<E>> {
+    let p = preset.unwrap_or(sc.preset);
+    let cfg = controller_config(sc, Some(p)).map_err(Stopped::Sim)?;
+    let mut acc = metrics::accumulators(sc);
+    let (mut samples, mut rejected, mut injected) = (0, 0, 0);
+    simulate_each::<f64, E>(sc, &Params::default(), &cfg, cancel, |s| {
+        metrics::push(&mut acc, s);
+        samples += 1;
+        rejected += usize::from(s.fault);
+        injected += usize::from(
+            sc.faults
+                .iter()
+                .any(|f| f.active(s.t, 0) || f.active(s.t, 1)),
+        );
+        record(s)
+    })?;
+    Ok(Summary {
+        preset: p,
+        metrics: acc.map(|a| a.finish()),
+        samples,
+        rejected,
+        injected,
+    })
+}
+
+/// [`run_streamed`] for the metrics alone.
+pub fn run_summary(
+    sc: &Scenario,
+    preset: Option<Preset>,
+    cancel: Option<&AtomicBool>,
+) -> Result<Summary, SimError> {
+    run_streamed::<std::convert::Infallible>(sc, preset, cancel, |_| Ok(())).map_err(|e| match e {
+        Stopped::Sim(e) => e,
+        Stopped::Recorder(never) => match never {},
+    })
+}
+
+/// Why a logged run did not finish.
+#[derive(Debug)]
+pub enum LoggedError {
+    /// The run itself (scenario rejected, cancelled).
+    Sim(SimError),
+    /// The log could not be written (it is not left behind).
+    Log(LogError),
+}
+
+impl std::fmt::Display for LoggedError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Sim(e) => write!(f, "{e}"),
+            Self::Log(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for LoggedError {}
+
+/// Runs `sc` streaming its log into `file` (opened beforehand, so an unwritable target fails
+/// before the run) as it goes, then moves the log into place. Returns the summary, where the
+/// log went and how many samples it recorded. An error or a cancel leaves no file and no
+/// temporary.
+pub fn run_logged(
+    sc: &Scenario,
+    preset: Option<Preset>,
+    cancel: Option<&AtomicBool>,
+    mut file: AtomicFile,
+    options: &LogOptions,
+) -> Result<(Summary, PathBuf, usize), LoggedError> {
+    let p = preset.unwrap_or(sc.preset);
+    let nominal = Params::default();
+    let plant = sc.plant_params(&nominal);
+    let path = file.target().to_path_buf();
+    let mcap = |e| LoggedError::Log(LogError::Mcap(path.clone(), e));
+    sc.validate(&nominal)
+        .map_err(|e| LoggedError::Sim(e.into()))?;
+    let mut log = LogWriter::new(file.writer(), sc, p, &nominal, &plant, options).map_err(mcap)?;
+    let summary = run_streamed(sc, Some(p), cancel, |s| log.record(s)).map_err(|e| match e {
+        Stopped::Sim(e) => LoggedError::Sim(e),
+        Stopped::Recorder(e) => mcap(e),
+    })?;
+    let recorded = log.recorded();
+    log.finish(&summary.metrics).map_err(mcap)?;
+    let placed = file
+        .commit()
+        .map_err(|e| LoggedError::Log(LogError::Output(e)))?;
+    Ok((summary, placed, recorded))
+}
+
 /// A run of every preset on `sc`, in the order of [`Preset::ALL`]; an error names the preset.
-pub fn compare(sc: &Scenario, cancel: Option<&AtomicBool>) -> Result<Vec<Run>, (Preset, SimError)> {
+pub fn compare(
+    sc: &Scenario,
+    cancel: Option<&AtomicBool>,
+) -> Result<Vec<Summary>, (Preset, SimError)> {
     Preset::ALL
         .iter()
-        .map(|&p| run(sc, Some(p), cancel).map_err(|e| (p, e)))
+        .map(|&p| run_summary(sc, Some(p), cancel).map_err(|e| (p, e)))
         .collect()
 }
 

@@ -200,46 +200,104 @@ pub enum Disturbance {
     },
 }
 
-/// A scenario's disturbances made ready to evaluate: the noise terms drawn once.
+/// One first-order (Ornstein-Uhlenbeck) noise term, drawn forward one sample at a time.
+#[derive(Clone, Debug)]
+struct NoiseTerm {
+    a: f64,
+    b: f64,
+    rng: Rng,
+    x: f64,
+    /// How it starts (to draw again from the beginning).
+    start: (Rng, f64),
+}
+
+/// The sum of a scenario axis's noise terms at each sample index, drawn as the run advances:
+/// memory stays the same whatever the duration. The few latest values are kept; an earlier
+/// index (never asked for by a run, which moves forward) draws again from the start.
+#[derive(Clone, Debug)]
+struct LazyNoise {
+    terms: Vec<NoiseTerm>,
+    /// Index of the next value to draw.
+    next: usize,
+    /// The last values drawn, `recent[i]` at index `next - RECENT + i`.
+    recent: [f64; LazyNoise::RECENT],
+}
+
+impl LazyNoise {
+    const RECENT: usize = 8;
+
+    fn value(&mut self, k: usize) -> f64 {
+        if k + Self::RECENT < self.next {
+            for t in &mut self.terms {
+                (t.rng, t.x) = t.start;
+            }
+            self.next = 0;
+        }
+        while self.next <= k {
+            // The terms' sum in the order they are listed, as the whole-run draw added them.
+            let mut s = 0.0;
+            for t in &mut self.terms {
+                s += t.x;
+                t.x = t.a * t.x + t.b * t.rng.normal();
+            }
+            self.recent.rotate_left(1);
+            self.recent[Self::RECENT - 1] = s;
+            self.next += 1;
+        }
+        self.recent[Self::RECENT - (self.next - k)]
+    }
+}
+
+/// A scenario's disturbances made ready to evaluate; the noise terms are drawn as the run goes.
 #[derive(Clone, Debug)]
 pub struct DisturbanceSignal {
     terms: [Vec<Disturbance>; 2],
-    noise: [Vec<f64>; 2],
+    noise: [Option<core::cell::RefCell<LazyNoise>>; 2],
+    /// Last sample index the noise is drawn for (the run's sample count).
+    last: usize,
     dt: f64,
 }
 
 impl DisturbanceSignal {
-    /// Draws the noise of `sc` for its whole duration.
+    /// The disturbances of `sc`.
     pub fn new(sc: &Scenario) -> Self {
-        let n = sc.samples() + 2;
         let noise = std::array::from_fn(|axis| {
-            let mut sum = Vec::new();
-            for d in &sc.disturbance[axis] {
-                if let Disturbance::Noise {
-                    std,
-                    bandwidth,
-                    seed,
-                } = *d
-                {
-                    if sum.is_empty() {
-                        sum = vec![0.0; n];
+            let terms: Vec<NoiseTerm> = sc.disturbance[axis]
+                .iter()
+                .filter_map(|d| match *d {
+                    Disturbance::Noise {
+                        std,
+                        bandwidth,
+                        seed,
+                    } => {
+                        // Exact discretisation of dx = −ω x dt + σ√(2ω) dW, started stationary.
+                        let a = libm::exp(-bandwidth * sc.dt);
+                        let b = std * (1.0 - a * a).sqrt();
+                        let mut rng = Rng::new(seed);
+                        let x = std * rng.normal();
+                        Some(NoiseTerm {
+                            a,
+                            b,
+                            rng,
+                            x,
+                            start: (rng, x),
+                        })
                     }
-                    // Exact discretisation of dx = −ω x dt + σ√(2ω) dW, started stationary.
-                    let a = libm::exp(-bandwidth * sc.dt);
-                    let b = std * (1.0 - a * a).sqrt();
-                    let mut rng = Rng::new(seed);
-                    let mut x = std * rng.normal();
-                    for s in &mut sum {
-                        *s += x;
-                        x = a * x + b * rng.normal();
-                    }
-                }
-            }
-            sum
+                    _ => None,
+                })
+                .collect();
+            (!terms.is_empty()).then(|| {
+                core::cell::RefCell::new(LazyNoise {
+                    terms,
+                    next: 0,
+                    recent: [0.0; LazyNoise::RECENT],
+                })
+            })
         });
         Self {
             terms: sc.disturbance.clone(),
             noise,
+            last: sc.samples(),
             dt: sc.dt,
         }
     }
@@ -255,12 +313,14 @@ impl DisturbanceSignal {
         };
         std::array::from_fn(|axis| {
             let mut d: f64 = self.terms[axis].iter().map(|d| d.value(t, sines)).sum();
-            let w = &self.noise[axis];
-            if !w.is_empty() {
+            if let Some(w) = &self.noise[axis] {
+                // Linear between the samples' values.
                 let x = (t / self.dt).max(0.0);
-                let k = (x as usize).min(w.len() - 2);
+                let k = (x as usize).min(self.last);
                 let f = (x - k as f64).clamp(0.0, 1.0);
-                d += w[k] + f * (w[k + 1] - w[k]);
+                let mut w = w.borrow_mut();
+                let (w1, w0) = (w.value(k + 1), w.value(k));
+                d += w0 + f * (w1 - w0);
             }
             d
         })
@@ -439,6 +499,48 @@ pub struct Scenario {
     pub sensor: Sensor,
     /// One-sample computation delay.
     pub delay: bool,
+    /// Sensor faults injected into the measurements (to try the controller's fault policy).
+    #[serde(default)]
+    pub faults: Vec<SensorFault>,
+}
+
+/// What an injected sensor fault does to a measurement.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FaultKind {
+    /// The measurement is NaN (a read error, a broken cable).
+    Nan,
+    /// The measurement repeats the last one before the fault (a dropout, a stuck encoder).
+    Stuck,
+}
+
+/// A sensor fault on one axis or both, from `at` for `duration` seconds, repeated every `every`
+/// seconds if given (a schedule for long runs).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SensorFault {
+    /// What it does.
+    pub kind: FaultKind,
+    /// The axis it hits (0 elevation, 1 azimuth), or both if `None`.
+    pub axis: Option<usize>,
+    /// First start, s.
+    pub at: f64,
+    /// How long each occurrence lasts, s.
+    pub duration: f64,
+    /// Period of the repetition, s (`None`: once).
+    pub every: Option<f64>,
+}
+
+impl SensorFault {
+    /// Whether it is on at time `t` (s) on axis `axis`.
+    pub fn active(&self, t: f64, axis: usize) -> bool {
+        if self.axis.is_some_and(|a| a != axis) || t < self.at {
+            return false;
+        }
+        let since = match self.every {
+            Some(p) => (t - self.at) % p,
+            None => t - self.at,
+        };
+        since < self.duration
+    }
 }
 
 /// Presets by name in serialised scenarios (the core has no serde).
@@ -468,9 +570,10 @@ impl Scenario {
     }
 }
 
-/// Most controller samples a scenario may ask for (33 min at 1 kHz): a trace of this many
-/// samples takes about half a gigabyte.
-pub const MAX_SAMPLES: usize = 2_000_000;
+/// Most controller samples a run may have: about three years at 1 kHz. Runs stream their log
+/// and metrics, so memory sets no limit; this only keeps a typo in `duration` or `dt` from
+/// starting a run that never ends.
+pub const MAX_SAMPLES: usize = 100_000_000_000;
 
 impl Scenario {
     /// A scenario with the defaults: 1 ms sample, one plant step per sample, trimmed start at
@@ -491,6 +594,7 @@ impl Scenario {
             coulomb: [0.0, 0.0],
             sensor: Sensor::PERFECT,
             delay: false,
+            faults: Vec::new(),
         }
     }
 

@@ -10,8 +10,8 @@ use ce150_core::{
 
 use crate::gains::{self, NotInLaw};
 use crate::rng::Rng;
-use crate::scenario::{DisturbanceSignal, Initial, MemoDisturbance, Scenario};
-use crate::trace::{AXES, Trace};
+use crate::scenario::{DisturbanceSignal, FaultKind, Initial, MemoDisturbance, Scenario};
+use crate::trace::{AXES, Sample, Trace};
 use crate::validate::Invalid;
 
 /// Why a run did not happen or did not finish.
@@ -77,7 +77,8 @@ pub fn simulate(sc: &Scenario, preset: Option<Preset>) -> Result<Trace, SimError
 
 /// Runs `sc` with an explicit controller configuration (built on `nominal`), the controller
 /// computing in scalar `S` (f64, f32, fixed point) and the plant in f64; `cancel` (if given) is
-/// checked every 1000 samples.
+/// checked every 1000 samples. The whole trace is kept: see [`simulate_each`] for runs of any
+/// length.
 pub fn simulate_in<S: Scalar>(
     sc: &Scenario,
     nominal: &Params,
@@ -85,10 +86,42 @@ pub fn simulate_in<S: Scalar>(
     cancel: Option<&AtomicBool>,
 ) -> Result<Trace, SimError> {
     sc.validate(nominal)?;
+    let mut tr = Trace::with_capacity(sc.samples());
+    simulate_each::<S, std::convert::Infallible>(sc, nominal, cfg, cancel, |s| {
+        tr.push(s);
+        Ok(())
+    })
+    .map_err(|e| match e {
+        Stopped::Sim(e) => e,
+        Stopped::Recorder(never) => match never {},
+    })?;
+    Ok(tr)
+}
+
+/// Why [`simulate_each`] stopped early.
+#[derive(Debug)]
+pub enum Stopped<E> {
+    /// The scenario or configuration was rejected, or the run was cancelled.
+    Sim(SimError),
+    /// The recorder failed (a full disk, say).
+    Recorder(E),
+}
+
+/// Runs `sc` as [`simulate_in`] does, handing each sample to `record` as it is made instead of
+/// keeping them: memory stays the same whatever the duration.
+pub fn simulate_each<S: Scalar, E>(
+    sc: &Scenario,
+    nominal: &Params,
+    cfg: &ControllerConfig,
+    cancel: Option<&AtomicBool>,
+    mut record: impl FnMut(&Sample) -> Result<(), E>,
+) -> Result<(), Stopped<E>> {
+    sc.validate(nominal).map_err(|e| Stopped::Sim(e.into()))?;
     let pp = sc.plant_params(nominal);
-    let plant = Plant::<f64>::new(pp)?;
-    let ctl = Controller::<S>::new(cfg, sc.dt)?;
-    let lp = ClosedLoop::new(plant, ctl, sc.dt, sc.substeps, sc.delay)?;
+    let plant = Plant::<f64>::new(pp).map_err(|e| Stopped::Sim(e.into()))?;
+    let ctl = Controller::<S>::new(cfg, sc.dt).map_err(|e| Stopped::Sim(e.into()))?;
+    let lp = ClosedLoop::new(plant, ctl, sc.dt, sc.substeps, sc.delay)
+        .map_err(|e| Stopped::Sim(e.into()))?;
     let (x0, u0) = match sc.initial {
         Initial::Rest { phi } => (plant.resting_state(phi), [0.0, 0.0]),
         Initial::Trimmed { psi, phi } => {
@@ -98,15 +131,17 @@ pub fn simulate_in<S: Scalar>(
     };
     let mut s = lp.start(x0, u0);
     let n = sc.samples();
-    let mut tr = Trace::with_capacity(n);
     let mut noise = Rng::new(sc.sensor.seed);
     let (qz, sd) = (sc.sensor.quantization, sc.sensor.noise_std);
+    let faults = &sc.faults;
+    // The last measurement a stuck sensor repeats.
+    let mut held = [f64::NAN; 2];
     let propellers = [pp.main_propeller(), pp.tail_propeller()];
     let signal = DisturbanceSignal::new(sc);
     let dist = MemoDisturbance::new(&signal);
     for k in 0..n {
         if k % 1000 == 0 && cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-            return Err(SimError::Cancelled(k));
+            return Err(Stopped::Sim(SimError::Cancelled(k)));
         }
         let t = k as f64 * sc.dt;
         let r = sc.reference_at(t);
@@ -127,6 +162,18 @@ pub fn simulate_in<S: Scalar>(
                     if sd > 0.0 {
                         y += sd * noise.normal();
                     }
+                    for f in faults.iter().filter(|f| f.active(t, i)) {
+                        y = match f.kind {
+                            FaultKind::Nan => f64::NAN,
+                            FaultKind::Stuck => held[i],
+                        };
+                    }
+                    if faults
+                        .iter()
+                        .all(|f| f.kind != FaultKind::Stuck || !f.active(t, i))
+                    {
+                        held[i] = y;
+                    }
                     measured[i] = y;
                 }
                 measured
@@ -134,29 +181,25 @@ pub fn simulate_in<S: Scalar>(
             |t| dist.at(t),
         );
         // Recorded: the state this sample measured, before the plant step.
-        tr.t.push(t);
-        tr.fault.push(out.fault);
-        let d = dist.at(t_loop);
-        for i in 0..2 {
-            let a = &out.axes[i];
-            tr.measured[i].push(measured[i]);
-            tr.r[i].push(r[i]);
-            tr.q_ref[i].push(a.q_ref.to_f64());
-            tr.u[i].push(out.u[i].to_f64());
-            tr.saturated[i].push(a.saturated);
-            tr.sigma[i].push(a.sigma.to_f64());
-            tr.disturbance_estimate[i].push(a.disturbance.to_f64());
-            tr.velocity_estimate[i].push(a.velocity.to_f64());
-            tr.disturbance[i].push(d[i]);
-        }
-        tr.q[0].push(x[PSI]);
-        tr.q[1].push(x[PHI]);
-        tr.qd[0].push(x[PSI_DOT]);
-        tr.qd[1].push(x[PHI_DOT]);
-        tr.w[0].push(x[W1]);
-        tr.w[1].push(x[W2]);
-        tr.torque[0].push(propellers[0].torque(x[W1]));
-        tr.torque[1].push(propellers[1].torque(x[W2]));
+        let a = &out.axes;
+        let sample = Sample {
+            t,
+            q: [x[PSI], x[PHI]],
+            qd: [x[PSI_DOT], x[PHI_DOT]],
+            w: [x[W1], x[W2]],
+            torque: [propellers[0].torque(x[W1]), propellers[1].torque(x[W2])],
+            measured,
+            r,
+            q_ref: [a[0].q_ref.to_f64(), a[1].q_ref.to_f64()],
+            u: [out.u[0].to_f64(), out.u[1].to_f64()],
+            saturated: [a[0].saturated, a[1].saturated],
+            sigma: [a[0].sigma.to_f64(), a[1].sigma.to_f64()],
+            disturbance_estimate: [a[0].disturbance.to_f64(), a[1].disturbance.to_f64()],
+            velocity_estimate: [a[0].velocity.to_f64(), a[1].velocity.to_f64()],
+            disturbance: dist.at(t_loop),
+            fault: out.fault,
+        };
+        record(&sample).map_err(Stopped::Recorder)?;
     }
-    Ok(tr)
+    Ok(())
 }

@@ -140,7 +140,7 @@ pub fn run_draw(
 ) -> Draw {
     let s = draw_scenario(sc, cfg, index);
     let outcome = catch_unwind(AssertUnwindSafe(|| -> Result<[AxisMetrics; 2], String> {
-        let m = match crate::run::run(&s, cfg.preset, cancel) {
+        let m = match crate::run::run_summary(&s, cfg.preset, cancel) {
             Ok(r) => r.metrics,
             Err(SimError::Cancelled(_)) => return Err("cancelled".into()),
             Err(e) => return Err(e.to_string()),

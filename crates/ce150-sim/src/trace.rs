@@ -5,39 +5,119 @@
 /// The axes, as every name in files, logs and APIs spells them (ψ and φ are the math's names).
 pub const AXES: [&str; 2] = ["elevation", "azimuth"];
 
-/// Every recorded signal, one entry per controller sample.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Trace {
+/// A signal's type in one sample, and its column in a [`Trace`].
+pub trait Signal: Copy + Default {
+    /// The column: a vector per value.
+    type Column: Clone + std::fmt::Debug + Default + PartialEq;
+    /// Appends `v` to `column`.
+    fn push(column: &mut Self::Column, v: Self);
+    /// Reserves room for `n` more samples.
+    fn reserve(column: &mut Self::Column, n: usize);
+    /// Entry `k` of `column`.
+    fn at(column: &Self::Column, k: usize) -> Self;
+}
+
+macro_rules! scalar_signal {
+    ($t:ty) => {
+        impl Signal for $t {
+            type Column = Vec<$t>;
+            fn push(column: &mut Vec<$t>, v: $t) {
+                column.push(v);
+            }
+            fn reserve(column: &mut Vec<$t>, n: usize) {
+                column.reserve_exact(n);
+            }
+            fn at(column: &Vec<$t>, k: usize) -> $t {
+                column[k]
+            }
+        }
+        impl Signal for [$t; 2] {
+            type Column = [Vec<$t>; 2];
+            fn push(column: &mut [Vec<$t>; 2], v: [$t; 2]) {
+                column[0].push(v[0]);
+                column[1].push(v[1]);
+            }
+            fn reserve(column: &mut [Vec<$t>; 2], n: usize) {
+                column[0].reserve_exact(n);
+                column[1].reserve_exact(n);
+            }
+            fn at(column: &[Vec<$t>; 2], k: usize) -> [$t; 2] {
+                [column[0][k], column[1][k]]
+            }
+        }
+    };
+}
+scalar_signal!(f64);
+scalar_signal!(bool);
+
+/// The signals, listed once: they make both [`Sample`] (one controller sample, as the loop
+/// produces it and a streamed log consumes it) and [`Trace`] (one column per signal).
+macro_rules! signals {
+    ($($(#[$doc:meta])* $field:ident: $ty:ty,)*) => {
+        /// Every recorded signal at one controller sample.
+        #[derive(Clone, Copy, Debug, Default, PartialEq)]
+        pub struct Sample {
+            $($(#[$doc])* pub $field: $ty,)*
+        }
+
+        /// Every recorded signal, one entry per controller sample.
+        #[derive(Clone, Debug, Default, PartialEq)]
+        pub struct Trace {
+            $($(#[$doc])* pub $field: <$ty as Signal>::Column,)*
+        }
+
+        impl Trace {
+            /// Appends one sample.
+            pub fn push(&mut self, s: &Sample) {
+                $(<$ty as Signal>::push(&mut self.$field, s.$field);)*
+            }
+
+            /// Sample `k` (which must be below [`Trace::len`]).
+            pub fn sample(&self, k: usize) -> Sample {
+                Sample { $($field: <$ty as Signal>::at(&self.$field, k),)* }
+            }
+
+            /// An empty trace with room for `n` samples.
+            pub fn with_capacity(n: usize) -> Self {
+                let mut tr = Self::default();
+                $(<$ty as Signal>::reserve(&mut tr.$field, n);)*
+                tr
+            }
+        }
+    };
+}
+
+signals! {
     /// Time at the sample, s.
-    pub t: Vec<f64>,
+    t: f64,
     /// True (ψ, φ), rad.
-    pub q: [Vec<f64>; 2],
+    q: [f64; 2],
     /// True (ψ̇, φ̇), rad/s.
-    pub qd: [Vec<f64>; 2],
+    qd: [f64; 2],
     /// Rotor speeds (ω₁, ω₂), MU.
-    pub w: [Vec<f64>; 2],
+    w: [f64; 2],
     /// Propeller torques (τ₁(ω₁), τ₂(ω₂)) by the plant's law, N·m.
-    pub torque: [Vec<f64>; 2],
+    torque: [f64; 2],
     /// Measured (ψ, φ), rad.
-    pub measured: [Vec<f64>; 2],
+    measured: [f64; 2],
     /// Raw references, rad.
-    pub r: [Vec<f64>; 2],
+    r: [f64; 2],
     /// Smoothed references, rad.
-    pub q_ref: [Vec<f64>; 2],
+    q_ref: [f64; 2],
     /// Commands (u₁, u₂), MU.
-    pub u: [Vec<f64>; 2],
+    u: [f64; 2],
     /// Command saturated.
-    pub saturated: [Vec<bool>; 2],
+    saturated: [bool; 2],
     /// Sliding variables σ, rad/s.
-    pub sigma: [Vec<f64>; 2],
+    sigma: [f64; 2],
     /// Disturbance estimates, rad/s².
-    pub disturbance_estimate: [Vec<f64>; 2],
+    disturbance_estimate: [f64; 2],
     /// Velocity estimates, rad/s.
-    pub velocity_estimate: [Vec<f64>; 2],
+    velocity_estimate: [f64; 2],
     /// Disturbance applied to the plant, rad/s².
-    pub disturbance: [Vec<f64>; 2],
+    disturbance: [f64; 2],
     /// Measurement rejected by the fault policy.
-    pub fault: Vec<bool>,
+    fault: bool,
 }
 
 /// What a channel's samples are.
@@ -82,6 +162,7 @@ pub struct Channel {
     pub kind: Kind,
     column: fn(&Trace) -> Column<'_>,
     column_mut: fn(&mut Trace) -> ColumnMut<'_>,
+    sample: fn(&Sample) -> f64,
 }
 
 impl Channel {
@@ -93,6 +174,11 @@ impl Channel {
     /// This channel's samples in `tr`, mutably.
     pub fn column_mut<'a>(&self, tr: &'a mut Trace) -> ColumnMut<'a> {
         (self.column_mut)(tr)
+    }
+
+    /// Its value in one sample, as a number (flags as 0 or 1).
+    pub fn of(&self, s: &Sample) -> f64 {
+        (self.sample)(s)
     }
 
     /// Sample `k` as a number (flags as 0 or 1).
@@ -114,6 +200,7 @@ macro_rules! channel {
             kind: Kind::Number,
             column: |t| Column::Number(&t.$($path)+),
             column_mut: |t| ColumnMut::Number(&mut t.$($path)+),
+            sample: |s| s.$($path)+,
         }
     };
     ($name:literal, $topic:expr, $unit:literal, $desc:literal, Boolean, $($path:tt)+) => {
@@ -125,6 +212,7 @@ macro_rules! channel {
             kind: Kind::Boolean,
             column: |t| Column::Boolean(&t.$($path)+),
             column_mut: |t| ColumnMut::Boolean(&mut t.$($path)+),
+            sample: |s| f64::from(u8::from(s.$($path)+)),
         }
     };
 }
@@ -209,18 +297,6 @@ pub fn markdown_table() -> String {
 }
 
 impl Trace {
-    /// An empty trace with room for `n` samples.
-    pub fn with_capacity(n: usize) -> Self {
-        let mut tr = Self::default();
-        for c in &CHANNELS {
-            match c.column_mut(&mut tr) {
-                ColumnMut::Number(v) => v.reserve_exact(n),
-                ColumnMut::Boolean(v) => v.reserve_exact(n),
-            }
-        }
-        tr
-    }
-
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.t.len()

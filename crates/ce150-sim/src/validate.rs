@@ -130,7 +130,7 @@ impl Scenario {
             return Err(bad(
                 "duration",
                 format!(
-                    "gives {} samples at dt = {} s; at most {MAX_SAMPLES} fit in memory",
+                    "gives {} samples at dt = {} s; a run has at most {MAX_SAMPLES}",
                     self.samples(),
                     self.dt
                 ),
@@ -203,6 +203,24 @@ impl Scenario {
         }
         non_negative(self.coulomb[0], "plant.coulomb_elevation", " N·m")?;
         non_negative(self.coulomb[1], "plant.coulomb_azimuth", " N·m")?;
+        for (i, f) in self.faults.iter().enumerate() {
+            let at = |k: &str| format!("fault[{i}].{k}");
+            non_negative(f.at, at("at"), " s")?;
+            positive(f.duration, at("duration"), " s")?;
+            if let Some(p) = f.every {
+                positive(p, at("every"), " s")?;
+                if p <= f.duration {
+                    return Err(bad(
+                        at("every"),
+                        format!(
+                            "must be longer than the fault's duration {} s (got {} s)",
+                            Num(f.duration),
+                            Num(p)
+                        ),
+                    ));
+                }
+            }
+        }
         non_negative(self.sensor.quantization, "sensor.encoder_counts", " rad")?;
         non_negative(self.sensor.noise_std, "sensor.noise_deg", " rad")?;
         // The deviated plant must itself be a valid model.
