@@ -140,6 +140,29 @@ fn runs(c: &mut Criterion) {
         })
     });
     g.finish();
+    // Metrics of a long reference program: 100 000 holds of 10 ms over 1 000 s at 1 kHz. They
+    // cost samples × holds before (seconds, with Ctrl-C waiting on them); samples + holds now.
+    let holds: Vec<(f64, f64)> = (0..100_000)
+        .map(|i| (i as f64 * 0.01, if i % 2 == 0 { 0.1 } else { -0.1 }))
+        .collect();
+    let program = ce150_sim::scenario::Program::steps(&holds);
+    let mut tr = ce150_sim::Trace::with_capacity(1_000_000);
+    for k in 0..1_000_000 {
+        let t = k as f64 * 1e-3;
+        tr.push(&ce150_sim::trace::Sample {
+            t,
+            q: [0.05 * (t * 7.0).sin(), 0.0],
+            r: [program.at(t), 0.0],
+            u: [0.3 * (t * 3.0).cos(), 0.0],
+            ..Default::default()
+        });
+    }
+    let mut g = c.benchmark_group("metrics");
+    g.sample_size(10);
+    g.bench_function("1 000 000 samples, 100 000 holds, one axis", |b| {
+        b.iter(|| black_box(ce150_sim::metrics::axis(&tr, &program, 0, 1e-3, 1000.0)))
+    });
+    g.finish();
 }
 
 fn all(c: &mut Criterion) {

@@ -8,9 +8,9 @@ counter against the injected faults, and the worst tracking error of each period
 
 Each period repeats the same reference cycle (60 s of steps on both axes) and the same faults:
 a 5 ms NaN burst on both encoders and a 20 ms dropout of the elevation encoder every cycle, a
-saturating gust (30 rad/s² on the elevation for 1 s) every cycle, and a 2 s stuck azimuth
-encoder once a period. A 200 ms loss of the commands is not injected: the simulator cannot cut
-the loop between controller and plant yet (the core's closed loop applies the command itself).
+saturating gust (30 rad/s² on the elevation for 0.3 s) every cycle, and once a period a 2 s
+stuck azimuth encoder and a 200 ms loss of the command link (the motors keep the last command
+they received; the controller does not know).
 
 Needs the `mcap` package (the test venv has it) and the CLI (CE150_SIM_BIN or a release build).
 """
@@ -58,6 +58,7 @@ def scenario(duration: float, period: float) -> str:
         f"every = {CYCLE!r}",
         "[[fault]]", 'kind = "stuck"', 'axis = "azimuth"', "at = 31.0", "duration = 1.9995",
         f"every = {period!r}",
+        "[[fault]]", 'kind = "command_loss"', "at = 2.0", "duration = 0.1995", f"every = {period!r}",
     ]
     return "\n".join(out) + "\n"
 

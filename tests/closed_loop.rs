@@ -1,7 +1,7 @@
 //! Closed loop on the nominal plant: every preset over a program of smoothed steps spanning
 //! both ranges (ce150-sim's `nominal`), with bounds measured on this implementation (see each constant).
 //!
-//! Findings these tests pin down (README, "Results"):
+//! Findings these tests pin down (docs/results.md, "Findings"):
 //! - The paper's design (and its α = 1 baseline) limit-cycles in elevation on this model even
 //!   without disturbances, because the motors' double lag (T₁ = 0.3 s) lies outside the nominal
 //!   double integrator; with T₁ ≤ 30 ms the same controller settles.

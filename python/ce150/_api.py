@@ -70,6 +70,12 @@ class SimulationResult:
                 f"to_mcap needs the full-rate arrays (this result keeps 1 sample in {self.every});"
                 " run ce150-sim run --log-every for a decimated log"
             )
+        missing = [name for name in CHANNELS if name not in self.arrays]
+        if missing:
+            raise ValueError(
+                f"to_mcap needs every channel (this result has no {', '.join(missing)});"
+                " run ce150-sim run --channels for a log of some channels"
+            )
         return os.fspath(
             _native.write_mcap(
                 self.scenario, self.arrays, os.fspath(path), preset=self.preset, force=force
@@ -98,6 +104,8 @@ def simulate(
     """
     if not isinstance(every, int) or isinstance(every, bool):
         raise TypeError(f"every: expected an int, got {type(every).__name__}")
+    if every < 1:
+        raise ValueError(f"every must be at least 1 (got {every})")
     if channels is not None and (
         isinstance(channels, str) or not all(isinstance(c, str) for c in channels)
     ):

@@ -51,7 +51,7 @@ def test_params_are_model_md_section_3_and_validate():
         ce150.Params(a_psi=-1.0)
     with pytest.raises(ValueError, match="t1"):
         ce150.Params(t1=float("nan"))
-    with pytest.raises(ValueError, match="unknown parameter `mass`"):
+    with pytest.raises(ValueError, match='unknown parameter "mass"'):
         ce150.Params(mass=1.0)
     with pytest.raises(TypeError, match="mgl"):
         ce150.Params(mgl="heavy")

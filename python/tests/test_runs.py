@@ -93,7 +93,7 @@ def test_scenarios_errors_and_pickling(tmp_path):
         ce150.simulate(42)
     with pytest.raises(ValueError, match="`duration` must be > 0"):
         ce150.simulate("nominal", duration=-1.0)
-    with pytest.raises(ValueError, match="unknown scenario setting `durration`"):
+    with pytest.raises(ValueError, match='unknown scenario setting "durration"'):
         ce150.simulate("nominal", durration=1.0)
     with pytest.raises(ValueError, match=r"<string>:2:1: unknown field `bogus`"):
         ce150.Scenario.parse("duration = 1\nbogus = 2\n")

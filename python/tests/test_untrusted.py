@@ -1,6 +1,7 @@
 """The Python half of the red-team pass over untrusted input (issue 21): each test reproduces a
 defect as it was reported and asserts what happens now."""
 
+import json
 import os
 import subprocess
 import threading
@@ -140,7 +141,14 @@ def test_every_and_channels_keep_fewer_samples_with_the_full_rate_metrics():
     part = ce150.simulate("nominal", duration=5.0, every=10, channels=["elevation", "/command"])
     assert part.metrics == full.metrics and part.table == full.table
     assert set(part.arrays) == {
-        "t", "elevation", "u1", "u2", "main_torque", "tail_torque", "u1_saturated", "u2_saturated"
+        "t",
+        "elevation",
+        "u1",
+        "u2",
+        "main_torque",
+        "tail_torque",
+        "u1_saturated",
+        "u2_saturated",
     }
     assert np.array_equal(part.elevation, full.elevation[::10])
     assert np.array_equal(part.t, full.t[::10])
@@ -150,5 +158,36 @@ def test_every_and_channels_keep_fewer_samples_with_the_full_rate_metrics():
         ce150.simulate("nominal", duration=1.0, every=0)
     with pytest.raises(ValueError, match="full-rate"):
         part.to_mcap("never.mcap")
+    with pytest.raises(ValueError, match="every must be at least 1"):
+        ce150.simulate("nominal", duration=1.0, every=-1)
+    some = ce150.simulate("nominal", duration=1.0, channels=["/state"])
+    with pytest.raises(ValueError, match="needs every channel"):
+        some.to_mcap("never.mcap")
+    with pytest.raises(ValueError, match="besides `t`"):
+        ce150.simulate("nominal", duration=1.0, channels=["t"])
     with pytest.raises(MemoryError, match="stream a log"):
         ce150.simulate("nominal", duration=1e7)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda s: ce150.Controller(s),  # preset
+        lambda s: ce150.Controller("paper", **{s: 1.0}),  # gain
+        lambda s: ce150.Params(**{s: 1.0}),  # parameter
+        lambda s: ce150.Scenario.builtin("nominal").replace(**{s: 1.0}),  # setting (key)
+        lambda s: ce150.Scenario.builtin(s),  # scenario name
+        lambda s: ce150.simulate("nominal", duration=0.1, channels=[s]),  # channel
+        lambda s: ce150.sweep("nominal", 1, preset=s),  # preset again, through the sweep
+        # A TOML basic string with escapes (\n, \u001b) puts the characters into the file's value.
+        lambda s: ce150.Scenario.parse(f"duration = 1\n[controller]\npreset = {json.dumps(s)}\n"),
+    ],
+    ids=["preset", "gain", "parameter", "setting", "scenario", "channel", "sweep-preset", "file"],
+)
+@pytest.mark.parametrize("text", ["a\nb", "esc\x1b[2Jx", "nul\x00x", "bell\x07"])
+def test_user_strings_in_errors_are_escaped_on_one_line(call, text):
+    with pytest.raises(ValueError) as e:
+        call(text)
+    message = str(e.value)
+    assert "\n" not in message and "\x1b" not in message and "\x00" not in message, message
+    assert not any(ord(c) < 32 for c in message), message

@@ -78,22 +78,43 @@ impl<T: RealField + Copy, S: Scalar> ClosedLoop<T, S> {
 
     /// One control sample. `measure` turns the true (ψ, φ) into what the sensors report,
     /// `refs` are the raw references, `dist(t)` the disturbances (rad/s²) at time t.
+    #[inline]
     pub fn step<M, D>(
         &self,
         s: &mut LoopState<T, S>,
         refs: [f64; 2],
-        mut measure: M,
+        measure: M,
         dist: D,
     ) -> ControllerOutput<S>
     where
         M: FnMut([f64; 2]) -> [f64; 2],
         D: Fn(f64) -> [f64; 2],
     {
+        self.step_actuated(s, refs, measure, dist, |u| u)
+    }
+
+    /// [`ClosedLoop::step`] with `actuate` between the controller and the plant: it gets the
+    /// command (MU) about to be applied over the sample and returns what the motors receive,
+    /// so a test can cut the link (hold the last command received, say) without touching the
+    /// controller, which never learns of it.
+    pub fn step_actuated<M, D, A>(
+        &self,
+        s: &mut LoopState<T, S>,
+        refs: [f64; 2],
+        mut measure: M,
+        dist: D,
+        mut actuate: A,
+    ) -> ControllerOutput<S>
+    where
+        M: FnMut([f64; 2]) -> [f64; 2],
+        D: Fn(f64) -> [f64; 2],
+        A: FnMut([T; 2]) -> [T; 2],
+    {
         let y = measure([to_f64(s.plant[PSI]), to_f64(s.plant[PHI])]);
         // Checked in f64, before the conversion to `S` (a fixed-point NaN would read 0 rad).
         let out = self.controller.step_f64(&mut s.controller, y, refs);
         let u_new: [T; 2] = [convert(out.u[0].to_f64()), convert(out.u[1].to_f64())];
-        let u = if self.delay { s.applied } else { u_new };
+        let u = actuate(if self.delay { s.applied } else { u_new });
         let h = self.dt / f64::from(self.substeps);
         for i in 0..self.substeps {
             let t0 = s.t + h * f64::from(i);

@@ -41,9 +41,13 @@ pub struct FaultPolicy {
     /// and gravity ([`FaultPolicy::for_plant`]). Default: the published CE150's, 35 and 25.
     pub max_acceleration: [f64; 2],
     /// How long a reading may stay the same while the command has moved away from the one it
-    /// held when the reading last changed, s; 0 disables the stuck-encoder check. Default
-    /// 4·max(T₁, T₂) + 0.1 s = 1.3 s (the motors' double lag delivers 91 % of a command step
-    /// in 4 T, and the rig then moves one count within 0.1 s).
+    /// held when the reading last changed, s; 0 disables the stuck-encoder check. Default 0,
+    /// off: on a quantised encoder without noise a still rig reads one count for seconds while
+    /// gusts and friction move the command (`rig` and `paper-sim` with 4 096 counts and the
+    /// noise off: 1.3 s rejected 993 and 193 good samples, 5 s none but then let a stuck encoder
+    /// hold full thrust for 2.2 s). Enable it where the encoder dithers or the rig's friction is
+    /// known: 4·max(T₁, T₂) + 0.1 s = 1.3 s is the motors' double lag delivering 91 % of a
+    /// command step in 4 T, and the rig then moving one count within 0.1 s.
     pub stuck_time: f64,
     /// The command change that must move the rig (elevation, azimuth), MU (see `stuck_time`):
     /// more than the coupling torques and friction a still rig's controller may be
@@ -76,7 +80,8 @@ impl FaultPolicy {
             cut_time_constant: 0.5,
             jump_tolerance: 1.0 * crate::DEG,
             max_acceleration: [elevation, azimuth],
-            stuck_time: 4.0 * p.t1.max(p.t2) + 0.1,
+            // Off: see `stuck_time`.
+            stuck_time: 0.0,
             stuck_command_change: [0.05, 0.1],
             timing_tolerance: 0.25,
         }

@@ -40,10 +40,20 @@ struct Run {
 fn run_with<S: Scalar>(
     preset: Preset,
     n: usize,
+    measure: impl FnMut(usize, [f64; 2]) -> [f64; 2],
+) -> Run {
+    run_configured::<S>(preset, n, |_| {}, measure)
+}
+
+fn run_configured<S: Scalar>(
+    preset: Preset,
+    n: usize,
+    configure: impl FnOnce(&mut ControllerConfig),
     mut measure: impl FnMut(usize, [f64; 2]) -> [f64; 2],
 ) -> Run {
     let p = Params::default();
-    let cfg = ControllerConfig::preset(preset, &p);
+    let mut cfg = ControllerConfig::preset(preset, &p);
+    configure(&mut cfg);
     let (lp, mut s) = common::hover_loop::<S>(p, &cfg);
     let mut run = Run {
         u: Vec::with_capacity(n),
@@ -253,13 +263,21 @@ fn an_in_range_glitch_is_rejected_as_a_jump() {
 }
 
 /// The elevation encoder sticks at 2 s (it keeps reading the value it had) while the rig is
-/// commanded on: detected once the command has moved away and the reading has not followed for
-/// the stuck time, then bridged and cut, so the motors do not sit at full scale against a stop.
+/// commanded on: with the stuck check enabled (it is off by default, see
+/// `FaultPolicy::stuck_time`), detected once the command has moved away and the reading has not
+/// followed for the stuck time, then bridged and cut, so the motors do not sit at full scale
+/// against a stop.
 #[test]
 fn a_stuck_encoder_is_detected_and_cut() {
+    let enable = |c: &mut ControllerConfig| c.fault.stuck_time = 1.3;
+    assert_eq!(
+        ce150_core::FaultPolicy::default().stuck_time,
+        0.0,
+        "off by default"
+    );
     for p in [Preset::ActuatorAware, Preset::Dob, Preset::Pid] {
         let mut held = None;
-        let r = run_with::<f64>(p, 8000, |k, q| {
+        let r = run_configured::<f64>(p, 8000, enable, |k, q| {
             if k >= 600 {
                 [*held.get_or_insert(q[0]), q[1]]
             } else {

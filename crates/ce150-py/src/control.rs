@@ -79,7 +79,7 @@ pub fn gains_from(kw: Option<&Bound<'_, PyDict>>) -> PyResult<[ce150_sim::gains:
     for (k, v) in kw.iter() {
         let key: String = k.extract()?;
         let value: f64 = v.extract().map_err(|_| {
-            pyo3::exceptions::PyTypeError::new_err(format!("{key} must be a number"))
+            pyo3::exceptions::PyTypeError::new_err(format!("{key:?} must be a number"))
         })?;
         let one = AXES.iter().enumerate().find_map(|(i, a)| {
             key.strip_prefix(a)

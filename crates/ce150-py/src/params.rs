@@ -36,7 +36,7 @@ impl PyParams {
                 let Some(f) = Params::field(&name) else {
                     let names: Vec<&str> = Params::FIELDS.iter().map(|f| f.name).collect();
                     return Err(errors::value(format!(
-                        "unknown parameter `{name}` (parameters: {})",
+                        "unknown parameter {name:?} (parameters: {})",
                         names.join(", ")
                     )));
                 };

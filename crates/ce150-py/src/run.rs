@@ -34,12 +34,30 @@ fn interruptible<T: Send>(
 ) -> PyResult<T> {
     let cancel = AtomicBool::new(false);
     let (tx, rx) = std::sync::mpsc::sync_channel(1);
+    // Outlives the scope: the helper thread borrows it.
+    let slot = std::sync::Mutex::new(Some(work));
+    let slot = &slot;
     std::thread::scope(|s| {
         let cancel = &cancel;
-        let h = s.spawn(move || {
+        // The work runs on a helper thread so the caller can watch for Ctrl-C; if the system
+        // refuses a thread, it runs here instead (without that watch).
+        let take = move || slot.lock().ok().and_then(|mut w| w.take());
+        // The sender moves into the thread, so a panic there disconnects the channel.
+        let spawned = std::thread::Builder::new().spawn_scoped(s, move || {
             // A failed send means the caller is gone; nothing is waiting for the result.
-            let _ = tx.send(work(cancel));
+            if let Some(w) = take() {
+                let _ = tx.send(w(cancel));
+            }
         });
+        let h = match spawned {
+            Ok(h) => h,
+            Err(_) => {
+                let w = take().ok_or_else(|| {
+                    pyo3::exceptions::PyRuntimeError::new_err("internal error (no work)")
+                })?;
+                return Ok(py.detach(|| w(cancel)));
+            }
+        };
         let internal = || pyo3::exceptions::PyRuntimeError::new_err("internal error (panic)");
         let mut rx = rx;
         loop {

@@ -140,7 +140,7 @@ impl PyScenario {
                     }
                     other => {
                         return Err(errors::value(format!(
-                            "unknown scenario setting `{other}` (settings: name, description, duration, dt, substeps, preset, delay, uncertainty, plant_seed, sensor_seed, noise_deg, gains)"
+                            "unknown scenario setting {other:?} (settings: name, description, duration, dt, substeps, preset, delay, uncertainty, plant_seed, sensor_seed, noise_deg, gains)"
                         )));
                     }
                 }

@@ -43,16 +43,21 @@ impl std::fmt::Display for FileError {
     }
 }
 
-/// `s` with every control character escaped (`\n`, `\u{1b}`), so it prints on one line and
-/// cannot inject lines into a log that parses errors.
+/// `s` with every control character, line or paragraph separator and bidirectional override
+/// escaped (`\n`, `\u{1b}`, `\u{2028}`, `\u{202e}`), so it prints on one line, reads as
+/// written, and cannot inject lines into a log that parses errors.
 pub fn one_line(s: &str) -> std::borrow::Cow<'_, str> {
-    if !s.chars().any(char::is_control) {
+    let unsafe_char = |c: char| {
+        c.is_control()
+            || matches!(c, '\u{2028}' | '\u{2029}' | '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}')
+    };
+    if !s.chars().any(unsafe_char) {
         return s.into();
     }
     s.chars()
         .map(|c| {
-            if c.is_control() {
-                c.escape_debug().to_string()
+            if unsafe_char(c) {
+                c.escape_unicode().to_string().replace("\\u{a}", "\\n")
             } else {
                 c.to_string()
             }
@@ -353,10 +358,13 @@ impl Reader<'_> {
                 let kind = match ff.kind.get_ref().as_str() {
                     "nan" => FaultKind::Nan,
                     "stuck" => FaultKind::Stuck,
+                    "command_loss" => FaultKind::CommandLoss,
                     other => {
                         return Err(self.error(
                             Some(ff.kind.span()),
-                            format!("unknown fault kind {other:?} (kinds: nan, stuck)"),
+                            format!(
+                                "unknown fault kind {other:?} (kinds: nan, stuck, command_loss)"
+                            ),
                         ));
                     }
                 };

@@ -99,7 +99,8 @@ impl std::fmt::Display for LogError {
             Self::Output(e) => write!(f, "{e}"),
             Self::Mcap(p, e) => {
                 // The mcap error says what failed; its sources say why (disk full, ...).
-                write!(f, "cannot write {}: {e}", p.display())?;
+                let path = p.display().to_string();
+                write!(f, "cannot write {}: {e}", crate::file::one_line(&path))?;
                 let mut cause = std::error::Error::source(e);
                 while let Some(c) = cause {
                     write!(f, ": {c}")?;
@@ -182,6 +183,8 @@ pub enum OptionsError {
     UnknownChannel(String),
     /// Zero samples apart.
     Every,
+    /// Only the time, which every log records anyway.
+    OnlyTime,
     /// A log rate that is not the sample rate divided by a whole number (rate, sample rate).
     Rate(String, String),
 }
@@ -200,6 +203,7 @@ impl std::fmt::Display for OptionsError {
                 )
             }
             Self::Every => write!(f, "a log records at least every sample it is given (got 0)"),
+            Self::OnlyTime => write!(f, "name at least one channel besides `t` (always recorded)"),
             Self::Rate(r, fs) => write!(
                 f,
                 "the log rate must be the sample rate {fs} Hz divided by a whole number (got {r} Hz)"
@@ -227,6 +231,10 @@ impl LogOptions {
                     out.push(c);
                 }
             }
+        }
+        // The time is always recorded; a selection of it alone would record nothing.
+        if out.iter().all(|c| c.topic.is_none()) {
+            return Err(OptionsError::OnlyTime);
         }
         Ok(out)
     }
@@ -292,9 +300,11 @@ pub struct LogWriter<W: Write + Seek> {
 }
 
 impl<W: Write + Seek> LogWriter<W> {
-    /// Starts the log of `sc` run with `preset` into `w`.
+    /// Starts the log of `sc` run with `preset` into `w` (a stream that cannot seek, such as a
+    /// FIFO, if `seekable` is false: then only the open chunk is buffered).
     pub fn new(
         w: W,
+        seekable: bool,
         sc: &Scenario,
         preset: ce150_core::Preset,
         nominal: &Params,
@@ -305,6 +315,7 @@ impl<W: Write + Seek> LogWriter<W> {
             .compression(Some(mcap::Compression::Zstd))
             .profile("")
             .library(concat!("ce150-sim ", env!("CARGO_PKG_VERSION")))
+            .disable_seeking(!seekable)
             .create(w)?;
         let every = options.every.max(1);
         let scenario_meta: BTreeMap<String, String> = [
@@ -365,11 +376,12 @@ impl<W: Write + Seek> LogWriter<W> {
     pub fn record(&mut self, s: &Sample) -> Result<(), mcap::McapError> {
         let k = self.k;
         self.k += 1;
+        let ns = (s.t * 1e9).round() as u64;
+        // The metrics message is stamped at the run's last sample, recorded or not.
+        self.last_ns = ns;
         if !k.is_multiple_of(self.every) {
             return Ok(());
         }
-        let ns = (s.t * 1e9).round() as u64;
-        self.last_ns = ns;
         for (_, channels, id) in &self.topics {
             message(&mut self.buf, s, channels);
             self.out.write_to_known_channel(
@@ -422,12 +434,14 @@ impl<W: Write + Seek> LogWriter<W> {
 /// Writes the run of `ctx` as MCAP into `w`; `cancel` is checked every 1000 samples.
 pub fn write_mcap<W: Write + Seek>(
     w: W,
+    seekable: bool,
     ctx: &LogContext<'_>,
     cancel: Option<&AtomicBool>,
 ) -> Result<(), Interrupted> {
     let run = ctx.run;
     let mut log = LogWriter::new(
         w,
+        seekable,
         ctx.scenario,
         run.preset,
         ctx.nominal,
@@ -475,7 +489,8 @@ pub fn write_log_to(
         nominal: &nominal,
         plant: &plant,
     };
-    match write_mcap(f.writer(), &ctx, cancel) {
+    let seekable = f.writer().seekable();
+    match write_mcap(f.writer(), seekable, &ctx, cancel) {
         Ok(()) => f.commit().map_err(LogError::Output),
         Err(Interrupted::Mcap(e)) => Err(LogError::Mcap(path, e)),
         Err(Interrupted::Cancelled) => Err(LogError::Cancelled),

@@ -333,7 +333,7 @@ fn cmd_run(o: &Opts) -> Result<(), Failure> {
                 "the log would take about {:.1} GB and {} has {:.1} GB free (record less: \
                  --log-every, --channels; or --no-log)",
                 need / 1e9,
-                f.target().display(),
+                ce150_sim::file::one_line(&f.target().display().to_string()),
                 free / 1e9
             )));
         }
@@ -446,8 +446,9 @@ fn cmd_sweep(o: &Opts) -> Result<(), Failure> {
     let start = Instant::now();
     let finished = AtomicBool::new(false);
     let result = std::thread::scope(|s| {
+        // A progress bar only if a thread can be had for it (the sweep does without it).
         let bar = std::io::stderr().is_terminal().then(|| {
-            s.spawn(|| {
+            std::thread::Builder::new().spawn_scoped(s, || {
                 while !finished.load(Ordering::Relaxed) {
                     progress(done.load(Ordering::Relaxed), cfg.n, start.elapsed());
                     std::thread::sleep(Duration::from_millis(100));
@@ -456,6 +457,7 @@ fn cmd_sweep(o: &Opts) -> Result<(), Failure> {
                 let _ = writeln!(std::io::stderr());
             })
         });
+        let bar = bar.and_then(Result::ok);
         let r = ce150_sim::sweep::sweep(&sc, &cfg, &done, Some(&CANCEL));
         finished.store(true, Ordering::Relaxed);
         if let Some(b) = bar {

@@ -10,9 +10,15 @@
 //! output written into the same folder removes the temporaries of processes that no longer run.
 
 use std::fs::File;
-use std::io::{self, BufWriter, Cursor, Seek, SeekFrom, Write};
+use std::io::{self, BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
+
+use mcap::write::NoSeek;
+use nix::errno::Errno;
+
+use crate::file::one_line;
+use nix::fcntl::{Flock, FlockArg, OFlag};
 
 /// A file being written; becomes `target` only on [`AtomicFile::commit`].
 #[derive(Debug)]
@@ -29,62 +35,74 @@ pub struct AtomicFile {
 }
 
 /// A target reserved by one writer, from before its run until its commit: `.NAME.lock` beside
-/// it, holding the writer's process id. A second writer of the same target is refused at once
-/// (before its run) while the first one lives; the lock of a dead process is taken over.
+/// it, held with `flock` (and naming the writer's process id for messages). A second writer of
+/// the same target is refused at once, before its run, while the first holds it; the kernel
+/// releases the hold when a writer dies, however it dies, so a left-over lock file is simply
+/// taken over. Unlike process ids, this holds across PID namespaces and on shared file systems.
 #[derive(Debug)]
-struct Reservation(PathBuf);
-
-/// Whether process `pid` runs (true where that cannot be checked, so a lock is kept).
-fn process_alive(pid: u32) -> bool {
-    pid == std::process::id()
-        || !Path::new("/proc/self").exists()
-        || Path::new(&format!("/proc/{pid}")).exists()
+struct Reservation {
+    path: PathBuf,
+    _held: Flock<File>,
 }
+
+/// What a reservation file says, first: so only ours are ever cleaned up.
+const LOCK_MARK: &str = "ce150-sim reservation, process ";
 
 fn lock_path(dir: &Path, name: &str) -> PathBuf {
     dir.join(format!(".{name}.lock"))
 }
 
+/// Whether a reservation file is held by a live writer.
+fn held(lock: &Path) -> bool {
+    let Ok(f) = File::open(lock) else {
+        return false;
+    };
+    match Flock::lock(f, FlockArg::LockExclusiveNonblock) {
+        Ok(_released_on_drop) => false,
+        Err((_, e)) => e == Errno::EWOULDBLOCK,
+    }
+}
+
 impl Reservation {
     fn take(dir: &Path, name: &str) -> io::Result<Self> {
+        use std::os::unix::fs::MetadataExt;
         let path = lock_path(dir, name);
-        for _ in 0..3 {
-            match File::options().write(true).create_new(true).open(&path) {
-                Ok(mut f) => {
-                    write!(f, "{}", std::process::id())?;
-                    return Ok(Self(path));
+        for _ in 0..5 {
+            let f = File::options()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(&path)?;
+            let mut lock = match Flock::lock(f, FlockArg::LockExclusiveNonblock) {
+                Ok(lock) => lock,
+                Err((_, Errno::EWOULDBLOCK)) => {
+                    let who = std::fs::read_to_string(&path).unwrap_or_default();
+                    let pid = who.strip_prefix(LOCK_MARK).map_or("?", str::trim);
+                    return Err(io::Error::new(
+                        io::ErrorKind::ResourceBusy,
+                        format!("is being written by another run (process {pid})"),
+                    ));
                 }
-                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {
-                    let holder = std::fs::read_to_string(&path)
-                        .ok()
-                        .and_then(|s| s.trim().parse::<u32>().ok());
-                    let fresh = path
-                        .metadata()
-                        .and_then(|m| m.modified())
-                        .ok()
-                        .and_then(|t| t.elapsed().ok())
-                        .is_some_and(|age| age.as_secs() < 10);
-                    match holder {
-                        Some(pid) if process_alive(pid) => {
-                            return Err(io::Error::new(
-                                io::ErrorKind::ResourceBusy,
-                                format!("is being written by another run (process {pid})"),
-                            ));
-                        }
-                        // Being written this very moment: busy, not stale.
-                        None if fresh => {
-                            return Err(io::Error::new(
-                                io::ErrorKind::ResourceBusy,
-                                "is being written by another run",
-                            ));
-                        }
-                        _ => {
-                            let _ = std::fs::remove_file(&path);
-                        }
-                    }
-                }
-                Err(e) => return Err(e),
+                Err((_, e)) => return Err(io::Error::from(e)),
+            };
+            // The file may have been removed (a writer finishing) between the open and the
+            // lock: then this lock holds nothing, and the path is tried again.
+            let same = match (lock.metadata(), std::fs::metadata(&path)) {
+                (Ok(a), Ok(b)) => a.ino() == b.ino() && a.dev() == b.dev(),
+                _ => false,
+            };
+            if !same {
+                continue;
             }
+            let written = lock
+                .set_len(0)
+                .and_then(|()| write!(lock, "{LOCK_MARK}{}", std::process::id()));
+            if let Err(e) = written {
+                let _ = std::fs::remove_file(&path);
+                return Err(e);
+            }
+            return Ok(Self { path, _held: lock });
         }
         Err(io::Error::new(
             io::ErrorKind::ResourceBusy,
@@ -95,32 +113,49 @@ impl Reservation {
 
 impl Drop for Reservation {
     fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
+        // Removed while still held, so no other writer can take a file about to disappear.
+        let _ = std::fs::remove_file(&self.path);
     }
 }
 
-/// Where the bytes go until commit: the temporary file, or (for a device or FIFO, which cannot
-/// seek) memory, copied through on commit.
-#[derive(Debug)]
+/// Where the bytes go until commit: the temporary file, or straight through to a device or FIFO.
 pub enum Sink {
     /// The temporary file.
     File(BufWriter<File>),
-    /// Bytes for a stream target, and the stream.
-    Memory(Cursor<Vec<u8>>, File),
+    /// A stream target (a device or FIFO), written as the bytes come: it cannot seek, so the
+    /// MCAP writer is told not to (see [`Sink::seekable`]) and buffers only the open chunk.
+    Stream(NoSeek<BufWriter<File>>),
+}
+
+impl std::fmt::Debug for Sink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.seekable() {
+            "Sink::File"
+        } else {
+            "Sink::Stream"
+        })
+    }
+}
+
+impl Sink {
+    /// Whether the sink can seek (a file) or only append (a device or FIFO).
+    pub fn seekable(&self) -> bool {
+        matches!(self, Self::File(_))
+    }
 }
 
 impl Write for Sink {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
         match self {
             Self::File(w) => w.write(buf),
-            Self::Memory(c, _) => c.write(buf),
+            Self::Stream(w) => w.write(buf),
         }
     }
 
     fn flush(&mut self) -> io::Result<()> {
         match self {
             Self::File(w) => w.flush(),
-            Self::Memory(c, _) => c.flush(),
+            Self::Stream(w) => w.flush(),
         }
     }
 }
@@ -129,7 +164,7 @@ impl Seek for Sink {
     fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
         match self {
             Self::File(w) => w.seek(pos),
-            Self::Memory(c, _) => c.seek(pos),
+            Self::Stream(w) => w.seek(pos),
         }
     }
 }
@@ -166,37 +201,36 @@ fn existing(target: &Path) -> Existing {
     }
 }
 
-/// Removes the temporaries (`.NAME.PID-N.tmp`) and reservations (`.NAME.lock`) in `dir` left by
-/// processes that no longer run.
-/// Where process ids cannot be checked (no `/proc`), nothing is removed.
+/// Removes the temporaries (`.NAME.PID-N.tmp`) and reservation files (`.NAME.lock`) in `dir`
+/// whose writer is gone: a temporary whose target has no reservation held, a reservation file
+/// of ours that no one holds. A writer killed outright (SIGKILL) leaves both; nothing of a live
+/// writer is touched, whatever its process id or namespace.
 pub fn remove_stale_temporaries(dir: &Path) {
-    if !Path::new("/proc/self").exists() {
-        return;
-    }
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
     };
     for e in entries.flatten() {
         let name = e.file_name();
         let Some(name) = name.to_str() else { continue };
-        let pid = match temporary_pid(name) {
-            Some(pid) => pid,
-            // A reservation `.NAME.lock` holds its writer's process id.
-            None if name.starts_with('.') && name.ends_with(".lock") => {
-                match std::fs::read_to_string(e.path())
-                    .ok()
-                    .and_then(|s| s.trim().parse::<u32>().ok())
-                {
-                    Some(pid) => pid,
-                    None => continue,
-                }
+        if let Some(target) = temporary_target(name) {
+            if !held(&lock_path(dir, target)) {
+                let _ = std::fs::remove_file(e.path());
             }
-            None => continue,
-        };
-        if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
-            let _ = std::fs::remove_file(e.path());
+        } else if name.starts_with('.') && name.ends_with(".lock") {
+            let ours = std::fs::read_to_string(e.path()).is_ok_and(|s| s.starts_with(LOCK_MARK));
+            if ours && !held(&e.path()) {
+                let _ = std::fs::remove_file(e.path());
+            }
         }
     }
+}
+
+/// The target name in a temporary's name `.NAME.PID-N.tmp`, if it is one.
+fn temporary_target(name: &str) -> Option<&str> {
+    temporary_pid(name)?;
+    let rest = name.strip_prefix('.')?.strip_suffix(".tmp")?;
+    let (head, _) = rest.rsplit_once('-')?;
+    Some(head.rsplit_once('.')?.0)
 }
 
 /// The process id in a temporary's name `.NAME.PID-N.tmp`, if it is one.
@@ -223,10 +257,11 @@ impl std::fmt::Display for OutputError {
             write!(
                 f,
                 "{} exists; not overwritten (pass --force to replace it)",
-                self.path.display()
+                one_line(&self.path.display().to_string())
             )
         } else {
-            write!(f, "cannot write {}: {}", self.path.display(), self.error)
+            let path = self.path.display().to_string();
+            write!(f, "cannot write {}: {}", one_line(&path), self.error)
         }
     }
 }
@@ -250,12 +285,33 @@ impl AtomicFile {
                 return Err(err(io::Error::from(io::ErrorKind::AlreadyExists)));
             }
             Existing::Stream => {
-                let file = File::options().write(true).open(target).map_err(err)?;
+                // Non-blocking, so a FIFO without a reader fails at once (ENXIO) instead of
+                // blocking in `open` with the signals restarting it; then blocking writes.
+                use std::os::unix::fs::OpenOptionsExt;
+                let file = File::options()
+                    .write(true)
+                    .custom_flags(OFlag::O_NONBLOCK.bits())
+                    .open(target)
+                    .map_err(|e| {
+                        if e.raw_os_error() == Some(Errno::ENXIO as i32) {
+                            err(io::Error::new(
+                                io::ErrorKind::InvalidInput,
+                                "is a FIFO with no reader",
+                            ))
+                        } else {
+                            err(e)
+                        }
+                    })?;
+                nix::fcntl::fcntl(&file, nix::fcntl::FcntlArg::F_SETFL(OFlag::empty()))
+                    .map_err(|e| err(io::Error::from(e)))?;
                 return Ok(Self {
                     target: target.to_path_buf(),
                     tmp: None,
                     force,
-                    writer: Some(Sink::Memory(Cursor::new(Vec::new()), file)),
+                    writer: Some(Sink::Stream(NoSeek::new(BufWriter::with_capacity(
+                        1 << 16,
+                        file,
+                    )))),
                     default_name: None,
                     reservation: None,
                 });
@@ -302,6 +358,7 @@ impl AtomicFile {
     /// this one runs, [`AtomicFile::commit`] moves on to the next free name, so N runs started at
     /// once give N files.
     pub fn create_unused(dir: &Path, stem: &str, ext: &str) -> Result<Self, OutputError> {
+        remove_stale_temporaries(dir);
         let mut taken = 0;
         loop {
             let p = unused_path_after(dir, stem, ext, taken);
@@ -348,13 +405,19 @@ impl AtomicFile {
             error,
         };
         let file = match self.writer.take().expect("present until commit") {
-            Sink::File(w) => w.into_inner().map_err(|e| err(e.into_error()))?,
-            Sink::Memory(bytes, mut stream) => {
+            Sink::File(w) => match w.into_inner() {
+                Ok(f) => f,
+                Err(e) => {
+                    // The last buffered bytes did not fit (a full disk): no temporary stays.
+                    if let Some(tmp) = &self.tmp {
+                        let _ = std::fs::remove_file(tmp);
+                    }
+                    return Err(err(e.into_error()));
+                }
+            },
+            Sink::Stream(mut w) => {
                 // Written through to a device or FIFO: nothing to move.
-                stream
-                    .write_all(bytes.get_ref())
-                    .and_then(|()| stream.flush())
-                    .map_err(err)?;
+                w.flush().map_err(err)?;
                 return Ok(self.target.clone());
             }
         };
@@ -378,6 +441,7 @@ impl AtomicFile {
             };
             return Err(err(io::Error::new(io::ErrorKind::InvalidInput, why)));
         }
+        let mut kept = Vec::new();
         loop {
             match self.place(&tmp) {
                 Ok(()) => return Ok(self.target.clone()),
@@ -391,7 +455,10 @@ impl AtomicFile {
                             let name = next.file_name().map(|n| n.to_string_lossy().into_owned());
                             match Reservation::take(dir, &name.unwrap_or_default()) {
                                 Ok(r) => {
-                                    self.reservation = Some(r);
+                                    // The old name's reservation stays held until the temporary
+                                    // (named after it) is placed, or a cleaner could take it for
+                                    // a dead writer's.
+                                    kept.extend(self.reservation.replace(r));
                                     self.target = next;
                                     break;
                                 }
@@ -500,7 +567,7 @@ fn unused_path_after(dir: &Path, stem: &str, ext: &str, after: u32) -> PathBuf {
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            p.symlink_metadata().is_err() && lock_path(dir, &name).symlink_metadata().is_err()
+            p.symlink_metadata().is_err() && !held(&lock_path(dir, &name))
         })
         .unwrap_or_else(|| dir.join(format!("{stem}.{ext}")))
 }

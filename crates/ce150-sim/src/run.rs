@@ -15,7 +15,7 @@ use crate::log::{LogError, LogOptions, LogWriter};
 use crate::metrics::{self, AxisMetrics};
 use crate::output::AtomicFile;
 use crate::report::{self, Row};
-use crate::scenario::Scenario;
+use crate::scenario::{FaultKind, Scenario};
 use crate::simulate::{SimError, Stopped, controller_config, simulate_each, simulate_in};
 use crate::trace::{Sample, Trace};
 
@@ -84,7 +84,8 @@ pub struct Summary {
     pub samples: usize,
     /// Samples the controller's fault policy rejected.
     pub rejected: usize,
-    /// Samples with an injected sensor fault (the scenario's `faults`) on either axis.
+    /// Samples with an injected sensor fault (the scenario's `faults`, the command link's
+    /// aside) on either axis.
     pub injected: usize,
 }
 
@@ -117,11 +118,10 @@ pub fn run_streamed<E>(
         metrics::push(&mut acc, s);
         samples += 1;
         rejected += usize::from(s.fault);
-        injected += usize::from(
-            sc.faults
-                .iter()
-                .any(|f| f.active(s.t, 0) || f.active(s.t, 1)),
-        );
+        injected +=
+            usize::from(sc.faults.iter().any(|f| {
+                f.kind != FaultKind::CommandLoss && (f.active(s.t, 0) || f.active(s.t, 1))
+            }));
         record(s)
     })?;
     Ok(Summary {
@@ -183,7 +183,9 @@ pub fn run_logged(
     let mcap = |e| LoggedError::Log(LogError::Mcap(path.clone(), e));
     sc.validate(&nominal)
         .map_err(|e| LoggedError::Sim(e.into()))?;
-    let mut log = LogWriter::new(file.writer(), sc, p, &nominal, &plant, options).map_err(mcap)?;
+    let seekable = file.writer().seekable();
+    let mut log =
+        LogWriter::new(file.writer(), seekable, sc, p, &nominal, &plant, options).map_err(mcap)?;
     let summary = run_streamed(sc, Some(p), cancel, |s| log.record(s)).map_err(|e| match e {
         Stopped::Sim(e) => LoggedError::Sim(e),
         Stopped::Recorder(e) => mcap(e),

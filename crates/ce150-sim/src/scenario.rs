@@ -147,6 +147,18 @@ impl Program {
         v
     }
 
+    /// A cursor that answers [`Program::at`] in constant time for times that do not decrease
+    /// (a run's), so a long program costs its length once, not once a sample.
+    pub fn cursor(&self) -> ProgramCursor<'_> {
+        ProgramCursor {
+            program: self,
+            next: 0,
+            level: self.initial_level(),
+            current: None,
+            last_t: f64::NEG_INFINITY,
+        }
+    }
+
     /// The holds of the program with their extent, for overshoot and settling metrics; ramps
     /// and sines count only in the integral metrics.
     pub fn holds(&self, duration: f64) -> Vec<Step> {
@@ -165,6 +177,40 @@ impl Program {
             level = s.end_level(level);
         }
         out
+    }
+}
+
+/// [`Program::at`] for non-decreasing times, walking the segments once (an earlier time starts
+/// the walk again). The same values, bit for bit.
+#[derive(Clone, Debug)]
+pub struct ProgramCursor<'a> {
+    program: &'a Program,
+    /// The next segment not yet started.
+    next: usize,
+    /// The level the started segments leave.
+    level: f64,
+    /// The last started segment and the level before it.
+    current: Option<(usize, f64)>,
+    last_t: f64,
+}
+
+impl ProgramCursor<'_> {
+    /// The raw reference at time `t`, rad.
+    pub fn at(&mut self, t: f64) -> f64 {
+        if t < self.last_t {
+            *self = self.program.cursor();
+        }
+        self.last_t = t;
+        let segments = &self.program.segments;
+        while self.next < segments.len() && t >= segments[self.next].start() {
+            self.current = Some((self.next, self.level));
+            self.level = segments[self.next].end_level(self.level);
+            self.next += 1;
+        }
+        match self.current {
+            Some((i, level)) => segments[i].value(level, t),
+            None => self.program.initial_level(),
+        }
     }
 }
 
@@ -511,10 +557,14 @@ pub enum FaultKind {
     Nan,
     /// The measurement repeats the last one before the fault (a dropout, a stuck encoder).
     Stuck,
+    /// The motors keep the last command they received before the fault (a lost link to the
+    /// drive); the controller goes on computing and does not know. `axis` is ignored: a link
+    /// carries both commands.
+    CommandLoss,
 }
 
-/// A sensor fault on one axis or both, from `at` for `duration` seconds, repeated every `every`
-/// seconds if given (a schedule for long runs).
+/// A fault on one axis or both (a sensor's) or on the command link, from `at` for `duration`
+/// seconds, repeated every `every` seconds if given (a schedule for long runs).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SensorFault {
     /// What it does.
@@ -554,7 +604,7 @@ mod preset_name {
 
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Preset, D::Error> {
         let name = String::deserialize(d)?;
-        Preset::from_name(&name).ok_or_else(|| D::Error::custom(format!("unknown preset `{name}`")))
+        Preset::from_name(&name).ok_or_else(|| D::Error::custom(format!("unknown preset {name:?}")))
     }
 }
 

@@ -134,23 +134,28 @@ pub fn simulate_each<S: Scalar, E>(
     let mut noise = Rng::new(sc.sensor.seed);
     let (qz, sd) = (sc.sensor.quantization, sc.sensor.noise_std);
     let faults = &sc.faults;
-    // The last measurement a stuck sensor repeats.
+    // The last measurement a stuck sensor repeats, and the last command the motors received.
     let mut held = [f64::NAN; 2];
+    let mut received = u0;
     let propellers = [pp.main_propeller(), pp.tail_propeller()];
     let signal = DisturbanceSignal::new(sc);
     let dist = MemoDisturbance::new(&signal);
+    let mut references = [sc.reference[0].cursor(), sc.reference[1].cursor()];
     for k in 0..n {
         if k % 1000 == 0 && cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             return Err(Stopped::Sim(SimError::Cancelled(k)));
         }
         let t = k as f64 * sc.dt;
-        let r = sc.reference_at(t);
+        let r = [references[0].at(t), references[1].at(t)];
         let x = s.plant;
         // The loop's own clock, so the recorded disturbance is the one its first RK4 stage
         // used (and the memo answers without another evaluation).
         let t_loop = s.t;
         let mut measured = [0.0; 2];
-        let out = lp.step(
+        let link_lost = faults
+            .iter()
+            .any(|f| f.kind == FaultKind::CommandLoss && f.active(t, 0));
+        let out = lp.step_actuated(
             &mut s,
             r,
             |q| {
@@ -166,6 +171,7 @@ pub fn simulate_each<S: Scalar, E>(
                         y = match f.kind {
                             FaultKind::Nan => f64::NAN,
                             FaultKind::Stuck => held[i],
+                            FaultKind::CommandLoss => y,
                         };
                     }
                     if faults
@@ -179,6 +185,14 @@ pub fn simulate_each<S: Scalar, E>(
                 measured
             },
             |t| dist.at(t),
+            |u| {
+                if link_lost {
+                    received
+                } else {
+                    received = u;
+                    u
+                }
+            },
         );
         // Recorded: the state this sample measured, before the plant step.
         let a = &out.axes;

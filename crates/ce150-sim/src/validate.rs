@@ -112,7 +112,7 @@ impl Scenario {
                 "dt",
                 format!(
                     "must be ≤ 0.02 s, the motors' lag is 0.1 s (got {} s)",
-                    self.dt
+                    Num(self.dt)
                 ),
             ));
         }
@@ -122,7 +122,8 @@ impl Scenario {
                 "duration",
                 format!(
                     "gives no sample at dt = {} s (got {} s; at least dt / 2)",
-                    self.dt, self.duration
+                    Num(self.dt),
+                    Num(self.duration)
                 ),
             ));
         }
@@ -131,8 +132,8 @@ impl Scenario {
                 "duration",
                 format!(
                     "gives {} samples at dt = {} s; a run has at most {MAX_SAMPLES}",
-                    self.samples(),
-                    self.dt
+                    Num(self.duration / self.dt),
+                    Num(self.dt)
                 ),
             ));
         }
@@ -299,7 +300,9 @@ impl Scenario {
                         return Err(bad(
                             at("sine_deg"),
                             format!(
-                                "takes the reference {l}° ± {a}° beyond the stops [{lo}, {hi}]°"
+                                "takes the reference {}° ± {}° beyond the stops [{lo}, {hi}]°",
+                                Num(l),
+                                Num(a)
                             ),
                         ));
                     }
@@ -309,7 +312,8 @@ impl Scenario {
                         return Err(bad(
                             at("frequency_hz"),
                             format!(
-                                "must be below the sampling's Nyquist {nyquist} Hz (got {frequency} Hz)"
+                                "must be below the sampling's Nyquist {nyquist} Hz (got {} Hz)",
+                                Num(frequency)
                             ),
                         ));
                     }

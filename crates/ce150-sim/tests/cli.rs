@@ -81,7 +81,7 @@ fn bad_arguments_give_one_clear_line_and_exit_2() {
 
 #[test]
 fn on_paper_sim_the_actuator_aware_design_beats_the_paper_preset() {
-    // Measured (paper-sim, README table): elevation IAE 447 vs 1403 °·s, SSE max 2.7° vs 50.6°;
+    // Measured (paper-sim, docs/results.md table): elevation IAE 447 vs 1403 °·s, SSE max 2.7° vs 50.6°;
     // azimuth IAE 1347 vs 1788 °·s.
     let sc = builtin("paper-sim").unwrap();
     let m = |p| {
@@ -99,4 +99,48 @@ fn on_paper_sim_the_actuator_aware_design_beats_the_paper_preset() {
         aa[0].sse_max < 3.5 * deg && aa[1].sse_max < 6.0 * deg,
         "{aa:?}"
     );
+}
+
+/// The printed tables equal the published ones (docs/results.md), row for row: golden values
+/// made before the metrics were computed online and the log streamed.
+#[test]
+fn compare_prints_the_published_tables() {
+    let published = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/results.md"
+    ))
+    .unwrap();
+    for scenario in ["nominal", "rig"] {
+        let out = cli(&["compare", scenario]);
+        assert!(out.status.success());
+        let text = String::from_utf8(out.stdout).unwrap();
+        let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("| ")).collect();
+        assert_eq!(rows.len(), 2 + 8, "{text}");
+        for row in rows {
+            assert!(
+                published.contains(row),
+                "{scenario}: not in docs/results.md:\n{row}"
+            );
+        }
+    }
+}
+
+/// docs/fault-policy.md: no built-in scenario, run clean, has a single sample rejected; nor
+/// with a quantised encoder without noise (a still rig reading one count for seconds, which a
+/// stuck-encoder check on by default rejected: 993 samples of `rig`).
+#[test]
+fn clean_built_in_runs_reject_no_sample() {
+    for name in ce150_sim::builtin::NAMES {
+        let mut sc = ce150_sim::builtin(name).unwrap();
+        sc.duration = sc.duration.min(30.0);
+        let mut quiet = sc.clone();
+        quiet.sensor.noise_std = 0.0;
+        quiet.sensor.quantization = 2.0 * std::f64::consts::PI / 4096.0;
+        for p in ce150_core::Preset::ALL {
+            for (what, s) in [("as built", &sc), ("noise-free encoder", &quiet)] {
+                let r = ce150_sim::run_summary(s, Some(p), None).unwrap();
+                assert_eq!(r.rejected, 0, "{name} {what} with {}", p.name());
+            }
+        }
+    }
 }

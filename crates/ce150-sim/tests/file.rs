@@ -76,6 +76,16 @@ fn the_example_file_loads_as_documented() {
     assert_eq!(sc.coulomb, [5e-4, 5e-4]);
     assert!((sc.sensor.quantization - 2.0 * std::f64::consts::PI / 4096.0).abs() < 1e-15);
     assert!((sc.sensor.noise_std - 0.02 * DEG).abs() < 1e-15);
+    assert_eq!(
+        sc.faults,
+        [ce150_sim::scenario::SensorFault {
+            kind: ce150_sim::scenario::FaultKind::Nan,
+            axis: None,
+            at: 12.0,
+            duration: 0.0045,
+            every: Some(10.0),
+        }]
+    );
     // And it runs, with the gain override in force.
     let tr = ce150_sim::simulate(&sc, None).unwrap();
     assert_eq!(tr.len(), 30_000);

@@ -289,3 +289,44 @@ fn control_characters_in_a_scenario_file_stay_escaped_in_its_error() {
     assert!(stderr.contains(r"ac\nnnnn"), "{stderr}");
     assert!(!stderr.contains('\u{1b}'), "{stderr}");
 }
+
+#[test]
+fn every_kind_of_user_string_is_escaped_in_its_one_line_error() {
+    let dir = fresh_dir("hostile-kinds");
+    let bad = "a\nb\u{1b}[2J\u{7}";
+    // From the command line: a preset and a channel name.
+    for args in [
+        vec!["run", "nominal", "--no-log", "--preset", bad],
+        vec!["run", "nominal", "--out", "x.mcap", "--channels", bad],
+    ] {
+        let out = cli_in(&dir, &args);
+        let (_, stderr) = text(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(
+            !stderr.chars().any(|c| c.is_control() && c != '\n'),
+            "{stderr:?}"
+        );
+    }
+    // From a file: a gain key, a parameter key, a base scenario, a fault kind.
+    for body in [
+        "duration = 1\n[controller.elevation]\n\"k\\nx\\u001b\" = 1.0\n",
+        "duration = 1\n[plant.deviation]\n\"m\\ngl\\u0007\" = 0.1\n",
+        "base = \"nom\\ninal\\u001b\"\n",
+        "duration = 1\n[[fault]]\nkind = \"n\\nan\"\nat = 0.0\nduration = 1.0\n",
+    ] {
+        std::fs::write(dir.join("k.toml"), body).unwrap();
+        let out = cli_in(&dir, &["run", "k.toml", "--no-log"]);
+        let (_, stderr) = text(&out);
+        assert_eq!(out.status.code(), Some(2), "{body}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{body}: {stderr}");
+        assert!(
+            !stderr.chars().any(|c| c.is_control() && c != '\n'),
+            "{stderr:?}"
+        );
+        assert!(
+            stderr.contains("\\n"),
+            "the newline is not shown escaped: {stderr}"
+        );
+    }
+}

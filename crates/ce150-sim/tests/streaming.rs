@@ -294,3 +294,62 @@ fn injected_sensor_faults_are_counted_and_every_nan_is_rejected() {
         assert!(stderr.starts_with("ce150-sim: bad.toml:"), "{stderr}");
     }
 }
+
+#[test]
+fn a_lost_command_link_holds_the_motors_and_the_loop_recovers() {
+    // 200 ms without commands reaching the motors, 1 s into the first step of `nominal`.
+    let clean = ce150_sim::builtin("nominal").unwrap();
+    let clean = ce150_sim::Scenario {
+        duration: 12.0,
+        ..clean
+    };
+    let mut lost = clean.clone();
+    lost.faults.push(ce150_sim::scenario::SensorFault {
+        kind: ce150_sim::scenario::FaultKind::CommandLoss,
+        axis: None,
+        at: 1.0,
+        duration: 0.2,
+        every: None,
+    });
+    let a = ce150_sim::simulate(&clean, None).unwrap();
+    let b = ce150_sim::simulate(&lost, None).unwrap();
+    // Identical before the loss; during it the plant answers held commands, so it departs.
+    assert_eq!(a.q[0][..1000], b.q[0][..1000]);
+    let during = (1000..1200)
+        .map(|k| (a.q[0][k] - b.q[0][k]).abs())
+        .fold(0.0, f64::max);
+    let later = (1200..1700)
+        .map(|k| (a.q[0][k] - b.q[0][k]).abs())
+        .fold(0.0, f64::max);
+    assert!(during > 0.0 && later > during, "{during} {later}");
+    // The controller never learns of it and brings the rig back: within 0.1° by the end.
+    let end = (a.q[0][11_999] - b.q[0][11_999]).abs();
+    assert!(
+        end < 0.1f64.to_radians(),
+        "{} deg apart at 12 s",
+        end.to_degrees()
+    );
+    let s = ce150_sim::run_summary(&lost, None, None).unwrap();
+    assert_eq!(s.injected, 0, "a lost link is not a sensor fault");
+}
+
+#[test]
+fn the_program_cursor_gives_program_at_bit_for_bit() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/example.toml");
+    let mut scenarios: Vec<ce150_sim::Scenario> = ce150_sim::builtin::NAMES
+        .iter()
+        .map(|n| ce150_sim::builtin(n).unwrap())
+        .collect();
+    scenarios.push(ce150_sim::file::load(Path::new(example)).unwrap());
+    for sc in &scenarios {
+        for p in &sc.reference {
+            let mut c = p.cursor();
+            let times = (0..70_000)
+                .map(|k| k as f64 * 1e-3 - 1.0)
+                .chain([5.0, 3.0, 60.0, 0.0]);
+            for t in times {
+                assert_eq!(c.at(t).to_bits(), p.at(t).to_bits(), "{} at {t}", sc.name);
+            }
+        }
+    }
+}
