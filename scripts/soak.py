@@ -48,10 +48,10 @@ def scenario(duration: float, period: float) -> str:
         for c in range(cycles):
             for h in HOLDS:
                 out += [f"[[reference.{axis}]]", f"at = {c * CYCLE + h[0]!r}", f"hold_deg = {h[col]!r}"]
-    for c in range(cycles):
-        t = c * CYCLE + 46.0
-        for at, value in ((t, GUST), (t + GUST_SECONDS, -GUST)):
-            out += ['[[disturbance.elevation]]', 'kind = "step"', f"at = {at!r}", f"value = {value!r}"]
+    out += [
+        "[[disturbance.elevation]]", 'kind = "pulse"', "at = 46.0",
+        f"duration = {GUST_SECONDS!r}", f"every = {CYCLE!r}", f"value = {GUST!r}",
+    ]
     out += [
         "[[fault]]", 'kind = "nan"', "at = 16.0", "duration = 0.0045", f"every = {CYCLE!r}",
         "[[fault]]", 'kind = "stuck"', 'axis = "elevation"', "at = 17.0", "duration = 0.0195",

@@ -139,6 +139,8 @@ struct FileDisturbance {
     high: Option<Spanned<f64>>,
     value: Option<Spanned<f64>>,
     at: Option<Spanned<f64>>,
+    duration: Option<Spanned<f64>>,
+    every: Option<Spanned<f64>>,
     std: Option<Spanned<f64>>,
     bandwidth: Option<Spanned<f64>>,
     seed: Option<u64>,
@@ -505,11 +507,13 @@ impl Reader<'_> {
         let base = format!("disturbance.{}[{i}]", AXES[axis]);
         self.note(base.clone(), d);
         let v = d.get_ref();
-        let fields: [(&str, &Option<Spanned<f64>>); 6] = [
+        let fields: [(&str, &Option<Spanned<f64>>); 8] = [
             ("low", &v.low),
             ("high", &v.high),
             ("value", &v.value),
             ("at", &v.at),
+            ("duration", &v.duration),
+            ("every", &v.every),
             ("std", &v.std),
             ("bandwidth", &v.bandwidth),
         ];
@@ -518,12 +522,13 @@ impl Reader<'_> {
             "gust" => (&["low", "high"], false),
             "constant" => (&["value"], false),
             "step" => (&["at", "value"], false),
+            "pulse" => (&["at", "duration", "every", "value"], false),
             "noise" => (&["std", "bandwidth"], true),
             other => {
                 return Err(self.error(
                     Some(v.kind.span()),
                     format!(
-                        "`{base}.kind` must be one of gust, constant, step, noise (got \"{other}\")"
+                        "`{base}.kind` must be one of gust, constant, step, pulse, noise (got {other:?})"
                     ),
                 ));
             }
@@ -563,6 +568,12 @@ impl Reader<'_> {
             "constant" => Disturbance::Constant(got["value"]),
             "step" => Disturbance::Step {
                 at: got["at"],
+                value: got["value"],
+            },
+            "pulse" => Disturbance::Pulse {
+                at: got["at"],
+                duration: got["duration"],
+                every: got["every"],
                 value: got["value"],
             },
             _ => Disturbance::Noise {

@@ -233,6 +233,18 @@ pub enum Disturbance {
         /// Size, rad/s².
         value: f64,
     },
+    /// `value` for `duration` (s) from `at` (s), again every `every` (s): a gust that comes back
+    /// on a schedule, one term however long the run.
+    Pulse {
+        /// First onset, s.
+        at: f64,
+        /// How long each lasts, s.
+        duration: f64,
+        /// Period, s.
+        every: f64,
+        /// Size, rad/s².
+        value: f64,
+    },
     /// First-order filtered white noise (an Ornstein–Uhlenbeck process): stationary standard
     /// deviation `std`, corner `bandwidth`, drawn at the controller's rate from `seed` and
     /// interpolated linearly in between so the integrator sees a continuous signal.
@@ -434,6 +446,18 @@ impl Disturbance {
             Self::Constant(v) => v,
             Self::Step { at, value } => {
                 if t >= at {
+                    value
+                } else {
+                    0.0
+                }
+            }
+            Self::Pulse {
+                at,
+                duration,
+                every,
+                value,
+            } => {
+                if t >= at && (t - at) % every < duration {
                     value
                 } else {
                     0.0

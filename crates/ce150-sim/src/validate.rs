@@ -183,6 +183,27 @@ impl Scenario {
                         finite(t, at("at"))?;
                         finite(value, at("value"))?;
                     }
+                    Disturbance::Pulse {
+                        at: t,
+                        duration,
+                        every,
+                        value,
+                    } => {
+                        finite(t, at("at"))?;
+                        positive(duration, at("duration"), " s")?;
+                        positive(every, at("every"), " s")?;
+                        if every <= duration {
+                            return Err(bad(
+                                at("every"),
+                                format!(
+                                    "must be longer than the pulse's duration {} s (got {} s)",
+                                    Num(duration),
+                                    Num(every)
+                                ),
+                            ));
+                        }
+                        finite(value, at("value"))?;
+                    }
                     Disturbance::Noise { std, bandwidth, .. } => {
                         non_negative(std, at("std"), " rad/s²")?;
                         positive(bandwidth, at("bandwidth"), " rad/s")?;

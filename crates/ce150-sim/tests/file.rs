@@ -235,7 +235,7 @@ const CASES: &[(&str, &str, &[&str])] = &[
     (
         "duration = 1\n[[disturbance.elevation]]\nkind = \"storm\"\n",
         "3:8",
-        &["kind", "gust, constant, step, noise"],
+        &["kind", "gust, constant, step, pulse, noise"],
     ),
     (
         "duration = 1\n[[disturbance.elevation]]\nkind = \"constant\"\nvalue = 1\nlow = 2\n",

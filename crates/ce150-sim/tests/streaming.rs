@@ -353,3 +353,31 @@ fn the_program_cursor_gives_program_at_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn a_pulse_is_the_sum_of_its_steps() {
+    // One `pulse` term against the pairs of steps it stands for: the same run, bit for bit.
+    let mut steps = ce150_sim::builtin("nominal").unwrap();
+    steps.duration = 20.0;
+    let mut pulse = steps.clone();
+    for c in 0..4 {
+        let t = 1.0 + 5.0 * f64::from(c);
+        steps.disturbance[0].push(ce150_sim::scenario::Disturbance::Step { at: t, value: 3.0 });
+        steps.disturbance[0].push(ce150_sim::scenario::Disturbance::Step {
+            at: t + 0.25,
+            value: -3.0,
+        });
+    }
+    pulse.disturbance[0].push(ce150_sim::scenario::Disturbance::Pulse {
+        at: 1.0,
+        duration: 0.25,
+        every: 5.0,
+        value: 3.0,
+    });
+    let (a, b) = (
+        ce150_sim::simulate(&steps, None).unwrap(),
+        ce150_sim::simulate(&pulse, None).unwrap(),
+    );
+    assert_eq!(a.disturbance[0], b.disturbance[0]);
+    assert_eq!(a.q, b.q);
+}
