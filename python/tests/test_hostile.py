@@ -339,10 +339,12 @@ def test_a_bad_measurement_is_bridged_on_the_model(bad: float, axis: int) -> Non
 
 def test_negative_zero_is_zero() -> None:
     a, b = ce150.Controller("actuator-aware"), ce150.Controller("actuator-aware")
-    a.reset(0.1, 0.05, 0.3, 0.1)
-    b.reset(0.1, 0.05, 0.3, 0.1)
+    # Started where it then reads (a reading 0.05 rad from the start is a jump the fault
+    # policy rejects, docs/fault-policy.md): -0.0 is 0.0, no fault.
+    a.reset(0.1, 0.0, 0.3, 0.1)
+    b.reset(0.1, 0.0, 0.3, 0.1)
     assert a.step(0.1, -0.0, 0.1, -0.0) == b.step(0.1, 0.0, 0.1, 0.0)
-    assert not a.fault
+    assert not a.fault and not b.fault
 
 
 def _held(reference: "tuple[float, float]") -> "tuple[float, float]":
