@@ -11,7 +11,6 @@ use ce150_core::Preset;
 use ce150_sim::log::LogError;
 use ce150_sim::log::LogOptions;
 use ce150_sim::metrics::{self, AxisMetrics, METRICS};
-use ce150_sim::simulate::Stopped;
 use ce150_sim::sweep::SweepConfig;
 use ce150_sim::trace::ColumnMut;
 use ce150_sim::{AXES, CHANNELS, Run, Scenario, Trace};
@@ -111,9 +110,6 @@ fn axis_metrics_from(d: &Bound<'_, PyAny>) -> PyResult<AxisMetrics> {
     Ok(m)
 }
 
-/// Largest trace `simulate` keeps in memory, bytes (logs of any length stream from the CLI).
-const MAX_TRACE_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
-
 /// Runs `scenario` with `preset` (its own if None; another preset runs without the scenario's
 /// gain overrides). Returns (arrays, metrics, table): one array per channel (`CHANNELS`, or the
 /// `channels` named, with `t` always), one entry per `every` controller samples; the metrics
@@ -140,8 +136,8 @@ pub fn simulate<'py>(
         None => None,
     };
     let kept = selected.as_ref().map_or(CHANNELS.len(), |v| v.len() + 1);
-    let bytes = sc.samples() as f64 / every as f64 * kept as f64 * 8.0;
-    if bytes > MAX_TRACE_BYTES {
+    let bytes = ce150_sim::run::trace_bytes(&sc, every, kept);
+    if bytes > ce150_sim::run::MAX_TRACE_BYTES {
         return Err(pyo3::exceptions::PyMemoryError::new_err(format!(
             "{} samples of {kept} channels take {:.1} GiB; keep fewer (every=, channels=) or \
              stream a log of any length with `ce150-sim run`",
@@ -150,26 +146,9 @@ pub fn simulate<'py>(
         )));
     }
     let (mut trace, summary) = interruptible(py, |cancel| {
-        let mut trace = Trace::with_capacity(sc.samples().div_ceil(every));
-        let mut k = 0usize;
-        let summary = ce150_sim::run::run_streamed::<std::convert::Infallible>(
-            &sc,
-            Some(p),
-            Some(cancel),
-            |s| {
-                if k.is_multiple_of(every) {
-                    trace.push(s);
-                }
-                k += 1;
-                Ok(())
-            },
-        );
-        (trace, summary)
-    })?;
-    let summary = summary.map_err(|e| match e {
-        Stopped::Sim(e) => errors::sim(e),
-        Stopped::Recorder(never) => match never {},
-    })?;
+        ce150_sim::run::run_thinned(&sc, Some(p), Some(cancel), every)
+    })?
+    .map_err(errors::sim)?;
     let table = summary.table();
     let metrics = metrics_dict(py, &summary.metrics)?;
     let arrays = PyDict::new(py);

@@ -571,16 +571,3 @@ fn unused_path_after(dir: &Path, stem: &str, ext: &str, after: u32) -> PathBuf {
         })
         .unwrap_or_else(|| dir.join(format!("{stem}.{ext}")))
 }
-
-/// `dir/stem.ext`, or `dir/stem-2.ext`, `-3`, … : the first name not taken, for default output
-/// paths the user did not choose (so a second run neither fails nor overwrites).
-pub fn unused_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
-    let first = dir.join(format!("{stem}.{ext}"));
-    if first.symlink_metadata().is_err() {
-        return first;
-    }
-    (2u32..)
-        .map(|i| dir.join(format!("{stem}-{i}.{ext}")))
-        .find(|p| p.symlink_metadata().is_err())
-        .expect("some index is free")
-}

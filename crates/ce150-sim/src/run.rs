@@ -133,6 +133,40 @@ pub fn run_streamed<E>(
     })
 }
 
+/// Largest trace [`run_thinned`] keeps in memory, bytes: runs longer than that stream their log
+/// (`ce150-sim run`).
+pub const MAX_TRACE_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
+
+/// The bytes a trace of `sc` keeping one sample in `every`, of `channels` channels, takes.
+pub fn trace_bytes(sc: &Scenario, every: usize, channels: usize) -> f64 {
+    sc.samples().div_ceil(every.max(1)) as f64 * channels as f64 * 8.0
+}
+
+/// Runs `sc` as [`run_streamed`] does, keeping one sample in `every` (1: all) as a trace; the
+/// metrics are computed at the full rate.
+pub fn run_thinned(
+    sc: &Scenario,
+    preset: Option<Preset>,
+    cancel: Option<&AtomicBool>,
+    every: usize,
+) -> Result<(Trace, Summary), SimError> {
+    let every = every.max(1);
+    let mut trace = Trace::with_capacity(sc.samples().div_ceil(every));
+    let mut k = 0usize;
+    let summary = run_streamed::<std::convert::Infallible>(sc, preset, cancel, |s| {
+        if k.is_multiple_of(every) {
+            trace.push(s);
+        }
+        k += 1;
+        Ok(())
+    })
+    .map_err(|e| match e {
+        Stopped::Sim(e) => e,
+        Stopped::Recorder(never) => match never {},
+    })?;
+    Ok((trace, summary))
+}
+
 /// [`run_streamed`] for the metrics alone.
 pub fn run_summary(
     sc: &Scenario,
