@@ -169,10 +169,10 @@ control_firmware() {
   for spec in \
     "firmware-checksum|1|thumbv6m-none-eabi fixed-point trajectory differs from the host's" \
     "firmware-tolerance|2|final errors differ from the host's by more than 10 µrad" \
-    "firmware-instructions|2|target missed: instructions per step" \
-    "firmware-worst-step|2|target missed: worst step" \
-    "firmware-flash|2|target missed: controller flash bytes" \
-    "firmware-state|2|target missed: state bytes" \
+    "firmware-instructions|2|bound exceeded: instructions per step" \
+    "firmware-worst-step|2|bound exceeded: worst step" \
+    "firmware-flash|2|bound exceeded: controller flash bytes" \
+    "firmware-state|2|bound exceeded: state bytes" \
     "firmware-no-panic|2|panic path reachable from the step" \
     "firmware-indirect-call|1|the graph cannot prove what it reaches"; do
     IFS='|' read -r name n pattern <<< "$spec"
