@@ -36,7 +36,7 @@ pub const CE150_NAME_LENGTH: usize = 64;
 /// One gain a preset's law may be given: its name (as scenario files and Python spell it) and
 /// where it goes.
 #[derive(Clone, Copy, Debug)]
-pub struct Gain {
+pub(crate) struct Gain {
     /// Name.
     pub name: &'static str,
     /// Writes the value into an axis's configuration; false if its law has no such gain.
@@ -62,7 +62,7 @@ macro_rules! gain {
 /// Every gain. The simulator's `gains::GAINS` (which needs `std`) has the same names in the same
 /// order with the same targets; a test holds the two together.
 #[rustfmt::skip]
-pub const GAINS: [Gain; 10] = [
+pub(crate) const GAINS: [Gain; 10] = [
     gain!(k, DobSmc, sliding.k),
     gain!(k1, DobSmc, sliding.k1),
     gain!(alpha, DobSmc, sliding.alpha),
