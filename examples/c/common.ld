@@ -25,5 +25,4 @@ SECTIONS
     . = ALIGN(8);
     _bss_end = .;
   } > RAM
-  /DISCARD/ : { *(.ARM.attributes) }
 }

@@ -61,7 +61,7 @@ static void decimal(int64_t v, int decimals) {
     buf[n++] = (char)('0' + u % 10);
     u /= 10;
     if (n == decimals) buf[n++] = '.';
-  } while (u != 0 || n <= decimals);
+  } while (u != 0 || n < decimals + (decimals > 0 ? 2 : 1));
   if (neg) buf[n++] = '-';
   while (n > 0) {
     char c[2] = {buf[--n], 0};
@@ -245,7 +245,11 @@ int main(void) {
   flush();
   /* Instructions per step = replay ticks · (4000 / nop ticks) / RECORDED, in tenths. */
   text("instructions_per_step=");
-  decimal((int64_t)((uint64_t)replay_ticks * 40000u / ((uint64_t)nop_ticks * RECORDED)), 1);
+  /* (Without -icount SysTick may not advance over the nops: no figure then.) */
+  decimal(nop_ticks == 0 ? 0
+                         : (int64_t)((uint64_t)replay_ticks * 40000u /
+                                     ((uint64_t)nop_ticks * RECORDED)),
+          1);
   text(" state_bytes=");
   decimal((int64_t)sizeof(state), 0);
   text(" config_bytes=");

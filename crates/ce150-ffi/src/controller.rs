@@ -14,7 +14,7 @@ use crate::status::{
     CE150_ERR_CORRUPT_STATE, CE150_ERR_FOREIGN_STATE, CE150_ERR_NON_FINITE, CE150_ERR_NULL,
     CE150_OK, Refusal, ce150_error, ce150_status, report,
 };
-use crate::storage::{self, Kind};
+use crate::storage::{self, Block, CE150_ALIGN, Kind};
 
 /// 64-bit words of a `float` controller block.
 pub const CE150_F32_CONTROLLER_WORDS: usize = 72;
@@ -226,6 +226,8 @@ pub(crate) trait Flavour {
     fn s(c: Self::C) -> Self::S;
     fn c(s: Self::S) -> Self::C;
     fn finite(c: Self::C) -> bool;
+    /// All four are finite (cheaper than four `finite`s where the FPU can say it at once).
+    fn all_finite(q: [Self::C; 2], r: [Self::C; 2]) -> bool;
     fn output(u: [Self::C; 2], fault: bool, rejected: [bool; 2], mode: u8) -> Self::Output;
     fn axis(q_ref: Self::C, qd_ref: Self::C, sigma: Self::C, dist: Self::C, v: Self::C)
     -> Self::Axis;
@@ -234,7 +236,8 @@ pub(crate) trait Flavour {
 
 macro_rules! flavour {
     ($f:ident, $s:ty, $c:ty, $out:ident, $axis:ident, $int:ident, $ck:ident, $sk:ident,
-     |$x:ident| $to_s:expr, |$y:ident| $to_c:expr, |$z:ident| $finite:expr) => {
+     |$x:ident| $to_s:expr, |$y:ident| $to_c:expr, |$z:ident| $finite:expr,
+     |$q:ident, $r:ident| $all:expr) => {
         pub(crate) struct $f;
         impl Flavour for $f {
             type S = $s;
@@ -255,6 +258,10 @@ macro_rules! flavour {
             #[inline(always)]
             fn finite($z: $c) -> bool {
                 $finite
+            }
+            #[inline(always)]
+            fn all_finite($q: [$c; 2], $r: [$c; 2]) -> bool {
+                $all
             }
             #[inline(always)]
             fn output(u: [$c; 2], fault: bool, rejected: [bool; 2], mode: u8) -> $out {
@@ -286,11 +293,14 @@ macro_rules! flavour {
 }
 
 flavour!(Float, F32, f32, ce150_f32_output, ce150_f32_axis, ce150_f32_internals,
-    ControllerF32, StateF32, |x| F32(x), |y| y.0, |z| z.is_finite());
+    ControllerF32, StateF32, |x| F32(x), |y| y.0, |z| z.is_finite(),
+    // x − x is 0 for a finite x and NaN for NaN or ±∞: one comparison for all four.
+    |q, r| (q[0] - q[0]) + (q[1] - q[1]) + (r[0] - r[0]) + (r[1] - r[1]) == 0.0);
 flavour!(Double, f64, f64, ce150_f64_output, ce150_f64_axis, ce150_f64_internals,
-    ControllerF64, StateF64, |x| x, |y| y, |z| z.is_finite());
+    ControllerF64, StateF64, |x| x, |y| y, |z| z.is_finite(),
+    |q, r| (q[0] - q[0]) + (q[1] - q[1]) + (r[0] - r[0]) + (r[1] - r[1]) == 0.0);
 flavour!(Q24, I8F24, i32, ce150_q24_output, ce150_q24_axis, ce150_q24_internals,
-    ControllerQ24, StateQ24, |x| I8F24::from_raw(x), |y| y.to_raw(), |_z| true);
+    ControllerQ24, StateQ24, |x| I8F24::from_raw(x), |y| y.to_raw(), |_z| true, |_q, _r| true);
 
 /// Builds a controller of flavour `F` into `ctl` from `cfg` at sample time `dt` (s).
 ///
@@ -326,6 +336,35 @@ unsafe fn controller<'a, F: Flavour, O>(ctl: *const O) -> Result<&'a Controller<
     Ok(unsafe { &(*b).body })
 }
 
+/// Why a step was refused (a null pointer, misaligned or uninitialised blocks, a corrupted
+/// state), with zero thrust and `fault` written to `out` when it is not null.
+///
+/// # Safety
+/// As [`step`].
+#[cold]
+#[inline(never)]
+unsafe fn refuse<F: Flavour, OC, OS>(
+    ctl: *const OC,
+    st: *mut OS,
+    out: *mut F::Output,
+) -> ce150_status {
+    if out.is_null() {
+        return CE150_ERR_NULL;
+    }
+    // SAFETY: the caller's contracts.
+    let status = match unsafe { controller::<F, OC>(ctl) }
+        .and_then(|_| unsafe { storage::check::<OS, ControllerState<F::S>>(st, F::STATE) })
+    {
+        Err(e) => e,
+        // Both blocks initialised: the state's `bool` is what failed.
+        Ok(_) => CE150_ERR_CORRUPT_STATE,
+    };
+    let zero = F::output([F::C::default(); 2], true, [true; 2], CE150_MODE_FOREIGN_STATE);
+    // SAFETY: non-null (checked), writable (the caller's contract).
+    unsafe { out.write(zero) };
+    status
+}
+
 /// A bumpless start at measured (ψ, φ) with the motors at (u₁, u₂), written to `st`.
 ///
 /// # Safety
@@ -354,7 +393,7 @@ unsafe fn reset<F: Flavour, OC, OS>(
 /// `ctl` is null or a readable controller block of `F`, `st` null or a writable state block
 /// of `F`, `out` null or writable, `internals` null or writable.
 #[inline(always)]
-unsafe fn step<F: Flavour, OC, OS>(
+unsafe fn step<F: Flavour, OC, OS, const INTERNALS: bool>(
     ctl: *const OC,
     st: *mut OS,
     q: [F::C; 2],
@@ -362,37 +401,43 @@ unsafe fn step<F: Flavour, OC, OS>(
     out: *mut F::Output,
     internals: *mut F::Internals,
 ) -> ce150_status {
-    if out.is_null() {
-        return CE150_ERR_NULL;
+    // The checks of `controller` and `storage::check`, and the state's `bool`, folded into
+    // two branches to a cold path that works out which failed: as separate branches they cost
+    // the step a fifth more instructions on a Cortex-M4F (the compiler spilled around them).
+    let pointers = !out.is_null()
+        & !ctl.is_null()
+        & !st.is_null()
+        & ((ctl as usize | st as usize) & (CE150_ALIGN - 1) == 0);
+    if !pointers {
+        // SAFETY: the caller's contracts.
+        return unsafe { refuse::<F, OC, OS>(ctl, st, out) };
     }
-    // SAFETY: the caller's contracts on `ctl` and `st`.
-    let checked = unsafe { controller::<F, OC>(ctl) }
-        .and_then(|c| unsafe { storage::check::<OS, ControllerState<F::S>>(st, F::STATE) }.map(|s| (c, s)));
-    let (c, s) = match checked {
-        Ok(v) => v,
-        Err(e) => {
-            let zero = F::output([F::C::default(); 2], true, [true; 2], CE150_MODE_FOREIGN_STATE);
-            // SAFETY: `out` is non-null (checked) and writable (the caller's contract).
-            unsafe { out.write(zero) };
-            return e;
-        }
+    let c = ctl.cast::<Block<Controller<F::S>>>();
+    let s = st.cast::<Block<ControllerState<F::S>>>();
+    // SAFETY: both non-null and aligned (above) and, by the caller's contract, readable for
+    // their opaque type's size, which holds the block (asserted in `storage`). The magic words
+    // and the state's `bool` are read as plain integers (every bit pattern is one), no
+    // reference formed, before anything else of either block is trusted.
+    let valid = unsafe {
+        (storage::magic(c) == storage::magic_of(F::CONTROLLER))
+            & (storage::magic(s) == storage::magic_of(F::STATE))
+            & ((&raw const (*s).body.cut).cast::<u8>().read() <= 1)
     };
-    // SAFETY: `check` found a state block's magic word: the block holds a state `reset` wrote
-    // or a copy of one. Its one field with invalid bit patterns, the `bool`, is read as a byte
-    // (no reference formed) and must be 0 or 1 before the state is used.
-    let cut = unsafe { (&raw const (*s).body.cut).cast::<u8>().read() };
-    if cut > 1 {
-        let zero = F::output([F::C::default(); 2], true, [true; 2], CE150_MODE_FOREIGN_STATE);
-        // SAFETY: as above.
-        unsafe { out.write(zero) };
-        return CE150_ERR_CORRUPT_STATE;
+    if !valid {
+        // SAFETY: the caller's contracts.
+        return unsafe { refuse::<F, OC, OS>(ctl, st, out) };
     }
+    // SAFETY: the controller block holds what `new` wrote (its magic word), and controller
+    // blocks are only ever written by `new` (documented read-only), not during the call.
+    let c = unsafe { &(*c).body };
     // SAFETY: the state is valid (above), the block is the caller's to write, and nothing else
     // refers to it during the call (C's contract: no concurrent call on one state).
-    let state = unsafe { &mut (*s.cast_mut()).body };
-    let q_ok = q.map(F::finite);
-    let r_ok = r.map(F::finite);
-    let o: ControllerOutput<F::S> = c.step_checked(state, q.map(F::s), r.map(F::s), q_ok, r_ok);
+    let state = unsafe { &mut (*s).body };
+    // The core's plain step, as the Rust firmware calls it: in a float a non-finite
+    // measurement fails the range check and is bridged, a non-finite reference holds the last
+    // good one (what `step_checked`'s flags would do), and a Q7.24 word is always a number.
+    let finite = F::all_finite(q, r);
+    let o: ControllerOutput<F::S> = c.step(state, q.map(F::s), r.map(F::s));
     let mode = match o.mode {
         FaultMode::Tracking => CE150_MODE_TRACKING,
         FaultMode::Bridging => CE150_MODE_BRIDGING,
@@ -401,7 +446,7 @@ unsafe fn step<F: Flavour, OC, OS>(
     };
     // SAFETY: `out` is non-null (checked) and writable (the caller's contract).
     unsafe { out.write(F::output(o.u.map(F::c), o.fault, o.rejected, mode)) };
-    if !internals.is_null() {
+    if INTERNALS && !internals.is_null() {
         let axis = |a: &AxisOutput<F::S>| {
             F::axis(
                 F::c(a.q_ref),
@@ -416,7 +461,7 @@ unsafe fn step<F: Flavour, OC, OS>(
     }
     if o.mode == FaultMode::ForeignState {
         CE150_ERR_FOREIGN_STATE
-    } else if !(q_ok[0] & q_ok[1] & r_ok[0] & r_ok[1]) {
+    } else if !finite {
         CE150_ERR_NON_FINITE
     } else {
         CE150_OK
@@ -463,17 +508,37 @@ pub unsafe extern "C" fn ce150_f32_reset(
 }
 
 /// One sample: measured elevation `psi` and azimuth `phi`, raw references `psi_ref`,
-/// `phi_ref` (rad) in; the commands and fault flags to `out`, and the internals to `internals`
-/// unless it is null. Total: `out` always holds finite commands within the limits when the
+/// `phi_ref` (rad) in; the commands and fault flags to `out` (the internals: use
+/// `ce150_f32_step_internals`). Total: `out` always holds finite commands within the limits when the
 /// status is `CE150_OK`, `CE150_ERR_NON_FINITE` (a NaN measurement bridged, a NaN reference
 /// held) or `CE150_ERR_FOREIGN_STATE` (zero thrust); after any other status, zero thrust and
 /// `fault` set.
 ///
 /// # Safety
-/// `ctl` null or readable, `st` null or writable, `out` null or writable, `internals` null or
-/// writable.
+/// `ctl` null or readable, `st` null or writable, `out` null or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn ce150_f32_step(
+    ctl: *const ce150_f32_controller,
+    st: *mut ce150_f32_state,
+    psi: f32,
+    phi: f32,
+    psi_ref: f32,
+    phi_ref: f32,
+    out: *mut ce150_f32_output,
+) -> ce150_status {
+    let none = core::ptr::null_mut();
+    // SAFETY: the caller's contracts.
+    unsafe { step::<Float, _, _, false>(ctl, st, [psi, phi], [psi_ref, phi_ref], out, none) }
+}
+
+/// `ce150_f32_step`, with the internals (σ, the disturbance and velocity estimates, the
+/// smoothed reference) of both axes written to `internals` unless it is null.
+///
+/// # Safety
+/// As `ce150_f32_step`; `internals` null or writable.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn ce150_f32_step_internals(
     ctl: *const ce150_f32_controller,
     st: *mut ce150_f32_state,
     psi: f32,
@@ -484,7 +549,7 @@ pub unsafe extern "C" fn ce150_f32_step(
     internals: *mut ce150_f32_internals,
 ) -> ce150_status {
     // SAFETY: the caller's contracts.
-    unsafe { step::<Float, _, _>(ctl, st, [psi, phi], [psi_ref, phi_ref], out, internals) }
+    unsafe { step::<Float, _, _, true>(ctl, st, [psi, phi], [psi_ref, phi_ref], out, internals) }
 }
 
 /// `double` version of `ce150_f32_new`.
@@ -535,10 +600,31 @@ pub unsafe extern "C" fn ce150_f64_step(
     psi_ref: f64,
     phi_ref: f64,
     out: *mut ce150_f64_output,
+) -> ce150_status {
+    let none = core::ptr::null_mut();
+    // SAFETY: the caller's contracts.
+    unsafe { step::<Double, _, _, false>(ctl, st, [psi, phi], [psi_ref, phi_ref], out, none) }
+}
+
+/// `ce150_f64_step`, with the internals (σ, the disturbance and velocity estimates, the
+/// smoothed reference) of both axes written to `internals` unless it is null.
+///
+/// # Safety
+/// As `ce150_f64_step`; `internals` null or writable.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn ce150_f64_step_internals(
+    ctl: *const ce150_f64_controller,
+    st: *mut ce150_f64_state,
+    psi: f64,
+    phi: f64,
+    psi_ref: f64,
+    phi_ref: f64,
+    out: *mut ce150_f64_output,
     internals: *mut ce150_f64_internals,
 ) -> ce150_status {
     // SAFETY: the caller's contracts.
-    unsafe { step::<Double, _, _>(ctl, st, [psi, phi], [psi_ref, phi_ref], out, internals) }
+    unsafe { step::<Double, _, _, true>(ctl, st, [psi, phi], [psi_ref, phi_ref], out, internals) }
 }
 
 /// Q7.24 version of `ce150_f32_new`: the same configuration, plus the check that every
@@ -593,8 +679,29 @@ pub unsafe extern "C" fn ce150_q24_step(
     psi_ref: i32,
     phi_ref: i32,
     out: *mut ce150_q24_output,
+) -> ce150_status {
+    let none = core::ptr::null_mut();
+    // SAFETY: the caller's contracts.
+    unsafe { step::<Q24, _, _, false>(ctl, st, [psi, phi], [psi_ref, phi_ref], out, none) }
+}
+
+/// `ce150_q24_step`, with the internals (σ, the disturbance and velocity estimates, the
+/// smoothed reference) of both axes written to `internals` unless it is null.
+///
+/// # Safety
+/// As `ce150_q24_step`; `internals` null or writable.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn ce150_q24_step_internals(
+    ctl: *const ce150_q24_controller,
+    st: *mut ce150_q24_state,
+    psi: i32,
+    phi: i32,
+    psi_ref: i32,
+    phi_ref: i32,
+    out: *mut ce150_q24_output,
     internals: *mut ce150_q24_internals,
 ) -> ce150_status {
     // SAFETY: the caller's contracts.
-    unsafe { step::<Q24, _, _>(ctl, st, [psi, phi], [psi_ref, phi_ref], out, internals) }
+    unsafe { step::<Q24, _, _, true>(ctl, st, [psi, phi], [psi_ref, phi_ref], out, internals) }
 }

@@ -1,8 +1,8 @@
 //! Caller-provided storage: opaque blocks of `uint64_t` words (so that C gives them the
-//! alignment of the Rust values inside), each starting with a magic word and a kind that an
+//! alignment of the Rust values inside), each starting with a magic word naming its kind, which an
 //! initialiser writes and every other call checks before it reads the rest.
 //!
-//! Reading a block's first two words from memory C never initialised is what detects it: C
+//! Reading a block's first word from memory C never initialised is what detects it: C
 //! hands over bytes, and whatever they hold is compared, never trusted. A block whose magic
 //! word is right holds what the initialiser wrote, or a `memcpy` of it (the state blocks are
 //! made to be copied for logging and restore); the state's one field with invalid bit patterns,
@@ -19,8 +19,9 @@ use crate::status::{
 /// the library is built for (the opaque types in the header have it already).
 pub const CE150_ALIGN: usize = 8;
 
-/// `"ce15"` and the block layout's version: blocks of another layout read as uninitialised.
-const MAGIC: u32 = 0xCE15_0001;
+/// `0xCE15` and the block layout's version (01) in the upper 24 bits, the [`Kind`] in the low
+/// byte: blocks of another layout or kind read as uninitialised, with one comparison.
+const MAGIC: u32 = 0xCE15_0100;
 
 /// What a block holds, after the magic word.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -37,11 +38,10 @@ pub(crate) enum Kind {
     PlantF64 = 9,
 }
 
-/// A block's layout: magic word, kind, then the value.
+/// A block's layout: the magic word (with the kind), then the value.
 #[repr(C)]
 pub(crate) struct Block<T> {
     magic: u32,
-    kind: u32,
     pub body: T,
 }
 
@@ -82,12 +82,27 @@ pub(crate) unsafe fn init<O, T>(
     // `write` does not read or drop the old contents.
     unsafe {
         p.cast::<Block<T>>().write(Block {
-            magic: MAGIC,
-            kind: kind as u32,
+            magic: MAGIC | kind as u32,
             body,
         })
     };
     Ok(())
+}
+
+/// The magic word of a block of `kind`.
+#[inline(always)]
+pub(crate) const fn magic_of(kind: Kind) -> u32 {
+    MAGIC | kind as u32
+}
+
+/// The magic word at the start of block `b`, read as a plain integer.
+///
+/// # Safety
+/// `b` is non-null, aligned, and points to at least a `Block<T>`'s readable bytes.
+#[inline(always)]
+pub(crate) unsafe fn magic<T>(b: *const Block<T>) -> u32 {
+    // SAFETY: the caller's contract; every bit pattern is a `u32`, and no reference is formed.
+    unsafe { (&raw const (*b).magic).read() }
 }
 
 /// Checks `p`'s pointer, magic word and kind; then it may be read as a `Block<T>`.
@@ -103,10 +118,10 @@ pub(crate) unsafe fn check<O, T>(p: *const O, kind: Kind) -> Result<*const Block
     check_pointer(p)?;
     let b = p.cast::<Block<T>>();
     // SAFETY: `p` is non-null, aligned, and points to at least a `Block<T>`'s bytes (the
-    // caller's contract and the size assertion); the two leading `u32`s are read as plain
-    // integers, which every bit pattern is, without forming a reference to the block.
-    let (magic, k) = unsafe { ((&raw const (*b).magic).read(), (&raw const (*b).kind).read()) };
-    if magic != MAGIC || k != kind as u32 {
+    // caller's contract and the size assertion); the leading `u32` is read as a plain integer,
+    // which every bit pattern is, without forming a reference to the block.
+    let magic = unsafe { (&raw const (*b).magic).read() };
+    if magic != MAGIC | kind as u32 {
         return Err(CE150_ERR_NOT_INITIALISED);
     }
     Ok(b)
