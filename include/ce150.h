@@ -665,15 +665,14 @@ ce150_status ce150_f32_reset(const ce150_f32_controller *ctl,
 
 /**
  * One sample: measured elevation `psi` and azimuth `phi`, raw references `psi_ref`,
- * `phi_ref` (rad) in; the commands and fault flags to `out`, and the internals to `internals`
- * unless it is null. Total: `out` always holds finite commands within the limits when the
+ * `phi_ref` (rad) in; the commands and fault flags to `out` (the internals: use
+ * `ce150_f32_step_internals`). Total: `out` always holds finite commands within the limits when the
  * status is `CE150_OK`, `CE150_ERR_NON_FINITE` (a NaN measurement bridged, a NaN reference
  * held) or `CE150_ERR_FOREIGN_STATE` (zero thrust); after any other status, zero thrust and
  * `fault` set.
  *
  * # Safety
- * `ctl` null or readable, `st` null or writable, `out` null or writable, `internals` null or
- * writable.
+ * `ctl` null or readable, `st` null or writable, `out` null or writable.
  */
 ce150_status ce150_f32_step(const ce150_f32_controller *ctl,
                             ce150_f32_state *st,
@@ -681,8 +680,23 @@ ce150_status ce150_f32_step(const ce150_f32_controller *ctl,
                             float phi,
                             float psi_ref,
                             float phi_ref,
-                            ce150_f32_output *out,
-                            ce150_f32_internals *internals);
+                            ce150_f32_output *out);
+
+/**
+ * `ce150_f32_step`, with the internals (σ, the disturbance and velocity estimates, the
+ * smoothed reference) of both axes written to `internals` unless it is null.
+ *
+ * # Safety
+ * As `ce150_f32_step`; `internals` null or writable.
+ */
+ce150_status ce150_f32_step_internals(const ce150_f32_controller *ctl,
+                                      ce150_f32_state *st,
+                                      float psi,
+                                      float phi,
+                                      float psi_ref,
+                                      float phi_ref,
+                                      ce150_f32_output *out,
+                                      ce150_f32_internals *internals);
 
 /**
  * `double` version of `ce150_f32_new`.
@@ -722,8 +736,23 @@ ce150_status ce150_f64_step(const ce150_f64_controller *ctl,
                             double phi,
                             double psi_ref,
                             double phi_ref,
-                            ce150_f64_output *out,
-                            ce150_f64_internals *internals);
+                            ce150_f64_output *out);
+
+/**
+ * `ce150_f64_step`, with the internals (σ, the disturbance and velocity estimates, the
+ * smoothed reference) of both axes written to `internals` unless it is null.
+ *
+ * # Safety
+ * As `ce150_f64_step`; `internals` null or writable.
+ */
+ce150_status ce150_f64_step_internals(const ce150_f64_controller *ctl,
+                                      ce150_f64_state *st,
+                                      double psi,
+                                      double phi,
+                                      double psi_ref,
+                                      double phi_ref,
+                                      ce150_f64_output *out,
+                                      ce150_f64_internals *internals);
 
 /**
  * Q7.24 version of `ce150_f32_new`: the same configuration, plus the check that every
@@ -767,8 +796,23 @@ ce150_status ce150_q24_step(const ce150_q24_controller *ctl,
                             int32_t phi,
                             int32_t psi_ref,
                             int32_t phi_ref,
-                            ce150_q24_output *out,
-                            ce150_q24_internals *internals);
+                            ce150_q24_output *out);
+
+/**
+ * `ce150_q24_step`, with the internals (σ, the disturbance and velocity estimates, the
+ * smoothed reference) of both axes written to `internals` unless it is null.
+ *
+ * # Safety
+ * As `ce150_q24_step`; `internals` null or writable.
+ */
+ce150_status ce150_q24_step_internals(const ce150_q24_controller *ctl,
+                                      ce150_q24_state *st,
+                                      int32_t psi,
+                                      int32_t phi,
+                                      int32_t psi_ref,
+                                      int32_t phi_ref,
+                                      ce150_q24_output *out,
+                                      ce150_q24_internals *internals);
 
 /**
  * `x` as a Q7.24 word, rounded to nearest and saturated to ±128, into `q`. NaN or ±∞:

@@ -212,7 +212,7 @@ int main(void) {
       rec_r[k - RECORD_FROM][1] = rs[1];
     }
     output out;
-    if ((s = STEP(&ctl, &st, y[0], y[1], rs[0], rs[1], &out, NULL)) != CE150_OK)
+    if ((s = STEP(&ctl, &st, y[0], y[1], rs[0], rs[1], &out)) != CE150_OK)
       fail("step", s, NULL);
     add(word(out.u1));
     add(word(out.u2));
@@ -229,7 +229,7 @@ int main(void) {
   t = SYST_CVR;
   for (int i = 0; i < RECORDED; i++) {
     output out;
-    STEP(&ctl, &st, rec_y[i][0], rec_y[i][1], rec_r[i][0], rec_r[i][1], &out, NULL);
+    STEP(&ctl, &st, rec_y[i][0], rec_y[i][1], rec_r[i][0], rec_r[i][1], &out);
     acc += word(out.u1);
   }
   uint32_t replay_ticks = elapsed(t) - empty;

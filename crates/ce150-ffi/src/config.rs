@@ -182,8 +182,8 @@ pub unsafe extern "C" fn ce150_config_init(
     let r = (|| {
         // SAFETY: the caller's contract on `preset`.
         let name = unsafe { name(preset, "preset") }?;
-        let Some(index) = Preset::from_name(name)
-            .and_then(|p| Preset::ALL.iter().position(|&q| q == p))
+        let Some(index) =
+            Preset::from_name(name).and_then(|p| Preset::ALL.iter().position(|&q| q == p))
         else {
             return Err(Refusal {
                 status: CE150_ERR_UNKNOWN_PRESET,

@@ -229,8 +229,13 @@ pub(crate) trait Flavour {
     /// All four are finite (cheaper than four `finite`s where the FPU can say it at once).
     fn all_finite(q: [Self::C; 2], r: [Self::C; 2]) -> bool;
     fn output(u: [Self::C; 2], fault: bool, rejected: [bool; 2], mode: u8) -> Self::Output;
-    fn axis(q_ref: Self::C, qd_ref: Self::C, sigma: Self::C, dist: Self::C, v: Self::C)
-    -> Self::Axis;
+    fn axis(
+        q_ref: Self::C,
+        qd_ref: Self::C,
+        sigma: Self::C,
+        dist: Self::C,
+        v: Self::C,
+    ) -> Self::Axis;
     fn internals(e: Self::Axis, a: Self::Axis) -> Self::Internals;
 }
 
@@ -260,6 +265,8 @@ macro_rules! flavour {
                 $finite
             }
             #[inline(always)]
+            // `x − x` is the point: 0 or NaN.
+            #[allow(clippy::eq_op)]
             fn all_finite($q: [$c; 2], $r: [$c; 2]) -> bool {
                 $all
             }
@@ -292,15 +299,49 @@ macro_rules! flavour {
     };
 }
 
-flavour!(Float, F32, f32, ce150_f32_output, ce150_f32_axis, ce150_f32_internals,
-    ControllerF32, StateF32, |x| F32(x), |y| y.0, |z| z.is_finite(),
+flavour!(
+    Float,
+    F32,
+    f32,
+    ce150_f32_output,
+    ce150_f32_axis,
+    ce150_f32_internals,
+    ControllerF32,
+    StateF32,
+    |x| F32(x),
+    |y| y.0,
+    |z| z.is_finite(),
     // x − x is 0 for a finite x and NaN for NaN or ±∞: one comparison for all four.
-    |q, r| (q[0] - q[0]) + (q[1] - q[1]) + (r[0] - r[0]) + (r[1] - r[1]) == 0.0);
-flavour!(Double, f64, f64, ce150_f64_output, ce150_f64_axis, ce150_f64_internals,
-    ControllerF64, StateF64, |x| x, |y| y, |z| z.is_finite(),
-    |q, r| (q[0] - q[0]) + (q[1] - q[1]) + (r[0] - r[0]) + (r[1] - r[1]) == 0.0);
-flavour!(Q24, I8F24, i32, ce150_q24_output, ce150_q24_axis, ce150_q24_internals,
-    ControllerQ24, StateQ24, |x| I8F24::from_raw(x), |y| y.to_raw(), |_z| true, |_q, _r| true);
+    |q, r| (q[0] - q[0]) + (q[1] - q[1]) + (r[0] - r[0]) + (r[1] - r[1]) == 0.0
+);
+flavour!(
+    Double,
+    f64,
+    f64,
+    ce150_f64_output,
+    ce150_f64_axis,
+    ce150_f64_internals,
+    ControllerF64,
+    StateF64,
+    |x| x,
+    |y| y,
+    |z| z.is_finite(),
+    |q, r| (q[0] - q[0]) + (q[1] - q[1]) + (r[0] - r[0]) + (r[1] - r[1]) == 0.0
+);
+flavour!(
+    Q24,
+    I8F24,
+    i32,
+    ce150_q24_output,
+    ce150_q24_axis,
+    ce150_q24_internals,
+    ControllerQ24,
+    StateQ24,
+    |x| I8F24::from_raw(x),
+    |y| y.to_raw(),
+    |_z| true,
+    |_q, _r| true
+);
 
 /// Builds a controller of flavour `F` into `ctl` from `cfg` at sample time `dt` (s).
 ///
@@ -327,7 +368,9 @@ unsafe fn new<F: Flavour, O>(
 /// # Safety
 /// `ctl` is null or points to a readable block of type `O`.
 #[inline(always)]
-unsafe fn controller<'a, F: Flavour, O>(ctl: *const O) -> Result<&'a Controller<F::S>, ce150_status> {
+unsafe fn controller<'a, F: Flavour, O>(
+    ctl: *const O,
+) -> Result<&'a Controller<F::S>, ce150_status> {
     // SAFETY: the caller's contract.
     let b = unsafe { storage::check::<O, Controller<F::S>>(ctl, F::CONTROLLER) }?;
     // SAFETY: the magic word and kind are those `new` writes, with the controller after them;
@@ -359,7 +402,12 @@ unsafe fn refuse<F: Flavour, OC, OS>(
         // Both blocks initialised: the state's `bool` is what failed.
         Ok(_) => CE150_ERR_CORRUPT_STATE,
     };
-    let zero = F::output([F::C::default(); 2], true, [true; 2], CE150_MODE_FOREIGN_STATE);
+    let zero = F::output(
+        [F::C::default(); 2],
+        true,
+        [true; 2],
+        CE150_MODE_FOREIGN_STATE,
+    );
     // SAFETY: non-null (checked), writable (the caller's contract).
     unsafe { out.write(zero) };
     status

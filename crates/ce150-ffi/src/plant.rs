@@ -8,7 +8,9 @@ use ce150_core::Plant;
 use ce150_core::plant::PlantState;
 
 use crate::config::{self, ce150_config};
-use crate::status::{CE150_ERR_NON_FINITE, CE150_ERR_NULL, CE150_OK, ce150_error, ce150_status, report};
+use crate::status::{
+    CE150_ERR_NON_FINITE, CE150_ERR_NULL, CE150_OK, ce150_error, ce150_status, report,
+};
 use crate::storage::{self, Kind};
 
 /// Number of plant states: ψ (rad), ψ̇ (rad/s), φ (rad), φ̇ (rad/s), the main motor's two lag
@@ -39,7 +41,8 @@ pub struct ce150_f64_plant {
 
 /// The disturbances (d_ψ, d_φ) in rad/s² at time `t` (s), written to `d[0]`, `d[1]`; `user`
 /// is what the caller passed along.
-pub type ce150_disturbance_fn = Option<unsafe extern "C" fn(t: f64, user: *mut c_void, d: *mut f64)>;
+pub type ce150_disturbance_fn =
+    Option<unsafe extern "C" fn(t: f64, user: *mut c_void, d: *mut f64)>;
 
 /// The plant in block `plant`.
 ///

@@ -100,8 +100,8 @@ static void golden(const char *path) {
   for (int k = 0; k < 6000; k++) {
     ce150_f64_output out;
     ce150_f64_internals in;
-    ce150_status s = ce150_f64_step(&ctl, &st, x[CE150_PSI], x[CE150_PHI], 20.0 * DEG,
-                                    60.0 * DEG, &out, &in);
+    ce150_status s = ce150_f64_step_internals(&ctl, &st, x[CE150_PSI], x[CE150_PHI], 20.0 * DEG,
+                                              60.0 * DEG, &out, &in);
     CHECK(s == CE150_OK, "step %d: %s", k, ce150_status_message(s));
     s = ce150_f64_plant_step(&plant, x, out.u1, out.u2, 0.0, 0.0, t, 1e-3, sine, NULL);
     CHECK(s == CE150_OK, "plant step %d", k);
@@ -155,14 +155,14 @@ static void flavours(void) {
     ce150_f64_output o64;
     ce150_f32_output o32;
     ce150_q24_output oq;
-    ce150_f64_step(&c64, &s64, x[0][CE150_PSI], x[0][CE150_PHI], r[0], r[1], &o64, NULL);
+    ce150_f64_step(&c64, &s64, x[0][CE150_PSI], x[0][CE150_PHI], r[0], r[1], &o64);
     ce150_f32_step(&c32, &s32, (float)x[1][CE150_PSI], (float)x[1][CE150_PHI], (float)r[0],
-                   (float)r[1], &o32, NULL);
+                   (float)r[1], &o32);
     ce150_q24_from_f64(x[2][CE150_PSI], &w[0]);
     ce150_q24_from_f64(x[2][CE150_PHI], &w[1]);
     ce150_q24_from_f64(r[0], &w[2]);
     ce150_q24_from_f64(r[1], &w[3]);
-    CHECK(ce150_q24_step(&cq, &sq, w[0], w[1], w[2], w[3], &oq, NULL) == CE150_OK, "q24 %d", k);
+    CHECK(ce150_q24_step(&cq, &sq, w[0], w[1], w[2], w[3], &oq) == CE150_OK, "q24 %d", k);
     double uq[2] = {ce150_q24_to_f64(oq.u1), ce150_q24_to_f64(oq.u2)};
     sum[0] += (o32.u1 - o64.u1) * (o32.u1 - o64.u1) + (o32.u2 - o64.u2) * (o32.u2 - o64.u2);
     sum[1] += (uq[0] - o64.u1) * (uq[0] - o64.u1) + (uq[1] - o64.u2) * (uq[1] - o64.u2);
@@ -291,24 +291,28 @@ static void bad_inputs(void) {
     /* A state never reset: the step refuses it, commanding zero thrust. */
     ce150_f32_state junk;
     memset(&junk, 0xff, sizeof junk);
-    EXPECT(ce150_f32_step(&ctl, &junk, 0, 0, 0, 0, &out, NULL), CE150_ERR_NOT_INITIALISED,
-           NULL);
+    EXPECT(ce150_f32_step(&ctl, &junk, 0, 0, 0, 0, &out), CE150_ERR_NOT_INITIALISED, NULL);
     CHECK(out.u1 == 0.0f && out.u2 == 0.0f && out.fault, "refused step commands thrust");
   }
   EXPECT(ce150_f32_reset(&ctl, &st, sizeof st, 0.0f, 0.0f, (float)u1, (float)u2), CE150_OK,
          NULL);
-  EXPECT(ce150_f32_step(&ctl, &st, 0, 0, 0, 0, NULL, NULL), CE150_ERR_NULL, NULL);
-  EXPECT(ce150_f32_step(NULL, &st, 0, 0, 0, 0, &out, NULL), CE150_ERR_NULL, NULL);
-  EXPECT(ce150_f32_step(&ctl, NULL, 0, 0, 0, 0, &out, NULL), CE150_ERR_NULL, NULL);
+  EXPECT(ce150_f32_step(&ctl, &st, 0, 0, 0, 0, NULL), CE150_ERR_NULL, NULL);
+  EXPECT(ce150_f32_step_internals(&ctl, &st, 0, 0, 0, 0, &out, NULL), CE150_OK, NULL);
+  {
+    ce150_f32_state *odd = (ce150_f32_state *)(void *)((char *)&st + 4);
+    EXPECT(ce150_f32_step(&ctl, odd, 0, 0, 0, 0, &out), CE150_ERR_ALIGNMENT, NULL);
+  }
+  EXPECT(ce150_f32_step(NULL, &st, 0, 0, 0, 0, &out), CE150_ERR_NULL, NULL);
+  EXPECT(ce150_f32_step(&ctl, NULL, 0, 0, 0, 0, &out), CE150_ERR_NULL, NULL);
   {
     /* The state handed to the controller block and vice versa: wrong kinds. */
     EXPECT(ce150_f32_step((const ce150_f32_controller *)(const void *)&cfg, &st, 0, 0, 0, 0,
-                          &out, NULL),
+                          &out),
            CE150_ERR_NOT_INITIALISED, NULL);
   }
   /* Non-finite measurements are bridged, references held: finite commands, a status. */
   for (int k = 0; k < 10; k++) {
-    EXPECT(ce150_f32_step(&ctl, &st, NAN, INFINITY, 0.0f, NAN, &out, NULL),
+    EXPECT(ce150_f32_step(&ctl, &st, NAN, INFINITY, 0.0f, NAN, &out),
            CE150_ERR_NON_FINITE, NULL);
     CHECK(isfinite(out.u1) && isfinite(out.u2) && fabsf(out.u1) <= 1.0f &&
               fabsf(out.u2) <= 1.0f && out.fault && out.rejected_elevation &&
@@ -321,7 +325,7 @@ static void bad_inputs(void) {
     ce150_f32_controller c2;
     config(&other, "dob");
     ce150_f32_new(&c2, sizeof c2, &other, 1e-3, NULL);
-    EXPECT(ce150_f32_step(&c2, &st, 0, 0, 0, 0, &out, NULL), CE150_ERR_FOREIGN_STATE, NULL);
+    EXPECT(ce150_f32_step(&c2, &st, 0, 0, 0, 0, &out), CE150_ERR_FOREIGN_STATE, NULL);
     CHECK(out.u1 == 0.0f && out.mode == CE150_MODE_FOREIGN_STATE, "foreign state");
   }
   {
@@ -331,7 +335,7 @@ static void bad_inputs(void) {
       ce150_f32_state bad;
       memcpy(&bad, &st, sizeof st);
       ((unsigned char *)&bad)[i] = 0x7f;
-      ce150_status s = ce150_f32_step(&ctl, &bad, 0, 0, 0, 0, &out, NULL);
+      ce150_status s = ce150_f32_step(&ctl, &bad, 0, 0, 0, 0, &out);
       CHECK(isfinite(out.u1) && isfinite(out.u2), "byte %zu: commands not finite", i);
       refused += s == CE150_ERR_CORRUPT_STATE;
     }
@@ -368,17 +372,17 @@ static void copy_restore(void) {
   ce150_f32_new(&ctl, sizeof ctl, &cfg, 1e-3, NULL);
   ce150_f32_reset(&ctl, &st, sizeof st, 0.0f, 0.0f, 0.56f, 0.03f);
   ce150_f32_output a, b;
-  for (int k = 0; k < 300; k++) ce150_f32_step(&ctl, &st, 0.001f * k, 0, 0.1f, 0.2f, &a, NULL);
+  for (int k = 0; k < 300; k++) ce150_f32_step(&ctl, &st, 0.001f * k, 0, 0.1f, 0.2f, &a);
   memcpy(&saved, &st, sizeof st);
   float first[50];
   for (int k = 0; k < 50; k++) {
-    ce150_f32_step(&ctl, &st, 0.3f, 0.01f * k, 0.1f, 0.2f, &a, NULL);
+    ce150_f32_step(&ctl, &st, 0.3f, 0.01f * k, 0.1f, 0.2f, &a);
     first[k] = a.u1 + a.u2;
   }
   memcpy(&st, &saved, sizeof st);
   int same = 1;
   for (int k = 0; k < 50; k++) {
-    ce150_f32_step(&ctl, &st, 0.3f, 0.01f * k, 0.1f, 0.2f, &b, NULL);
+    ce150_f32_step(&ctl, &st, 0.3f, 0.01f * k, 0.1f, 0.2f, &b);
     same &= memcmp(&first[k], &(float){b.u1 + b.u2}, sizeof(float)) == 0;
   }
   CHECK(same, "a restored state stepped differently");
