@@ -15,6 +15,10 @@
 #   firmware    scripts/check-firmware.sh with altered host checksums and final errors, cost
 #               targets lowered to a tenth, and the no-panic check run from the entry point (its
 #               own soft-float control runs too)
+#   ffi         scripts/check-ffi.sh with a line added to the generated header (the staleness
+#               check must fail; seconds)
+#   ffi-qemu    scripts/check-ffi.sh with the firmware's checksums altered and the cost bounds
+#               lowered to a tenth (both boards must fail both; two minutes)
 #
 # Nothing in the working tree changes: the Rust tests run in a copy of it (under
 # target/negative-controls, removed afterwards), the scripts take their plants from environment
@@ -193,8 +197,34 @@ control_firmware() {
   fi
 }
 
+control_ffi() {
+  expect_failure ffi-header "$work/ffi-header.log" "include/ce150.h is stale" -- \
+    env CE150_FFI_PLANT=header bash scripts/check-ffi.sh
+}
+
+control_ffi_qemu() {
+  local log="$work/ffi-qemu.log" start=$SECONDS
+  if CE150_FFI_PLANT=checksum,cost bash scripts/check-ffi.sh >"$log" 2>&1; then
+    flunk ffi-qemu "the C API check passed with every promise broken" "$log"
+    return
+  fi
+  local took=$((SECONDS - start)) spec name pattern got
+  for spec in \
+    "ffi-checksum|checksum [0-9a-f]* differs from the Rust firmware's" \
+    "ffi-replay|replay [0-9a-f]* differs from the Rust firmware's" \
+    "ffi-cost|bound exceeded: SysTick replay mean"; do
+    IFS='|' read -r name pattern <<< "$spec"
+    got=$(grep -Ec -- "$pattern" "$log" || true)
+    if [ "$got" -ge 2 ]; then
+      pass "$name" "$took"
+    else
+      flunk "$name" "expected /$pattern/ for both boards, found $got" "$log"
+    fi
+  done
+}
+
 names=("$@")
-[ ${#names[@]} -gt 0 ] || names=(golden no-alloc fuzz callgrind firmware)
+[ ${#names[@]} -gt 0 ] || names=(golden no-alloc fuzz callgrind firmware ffi ffi-qemu)
 for n in "${names[@]}"; do
   case $n in
     golden) control_golden ;;
@@ -202,6 +232,8 @@ for n in "${names[@]}"; do
     fuzz) control_fuzz ;;
     callgrind) control_callgrind ;;
     firmware) control_firmware ;;
+    ffi) control_ffi ;;
+    ffi-qemu) control_ffi_qemu ;;
     *) echo "negative-controls: unknown control $n" >&2; exit 2 ;;
   esac
 done

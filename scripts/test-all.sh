@@ -30,8 +30,8 @@ bash scripts/check-msrv.sh
 echo "== instruction counts (Callgrind, 10 % regression bound)"
 bash scripts/check-instructions.sh
 
-echo "== negative controls: golden table, no-allocation test, Callgrind bound"
-bash scripts/negative-controls.sh golden no-alloc callgrind
+echo "== negative controls: golden table, no-allocation test, Callgrind bound, C header staleness"
+bash scripts/negative-controls.sh golden no-alloc callgrind ffi
 
 echo "== no_std targets"
 bash scripts/check-no-std.sh
