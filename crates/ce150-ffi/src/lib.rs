@@ -9,6 +9,34 @@
 //! Cortex-M4F's, with the FPU's square root), `double` (hosts) and the core's `I8F24` as
 //! `int32_t` Q7.24 words (the FPU-less Cortex-M0).
 //!
+//! The calls a C program makes, from Rust:
+//!
+//! ```
+//! use ce150::*;
+//! use core::mem::{MaybeUninit, size_of};
+//! let mut cfg = MaybeUninit::<ce150_config>::uninit();
+//! let mut ctl = MaybeUninit::<ce150_f32_controller>::uninit();
+//! let mut st = MaybeUninit::<ce150_f32_state>::uninit();
+//! let mut err = MaybeUninit::<ce150_error>::uninit();
+//! let (cfg, ctl, st, err) = (cfg.as_mut_ptr(), ctl.as_mut_ptr(), st.as_mut_ptr(), err.as_mut_ptr());
+//! unsafe {
+//!     assert_eq!(ce150_config_init(cfg, size_of::<ce150_config>(), c"actuator-aware".as_ptr(), err), CE150_OK);
+//!     // A sample time the observer cannot run at is the core's error, naming the field.
+//!     assert_eq!(ce150_f32_new(ctl, size_of::<ce150_f32_controller>(), cfg, 0.5, err), CE150_ERR_CONFIG_SAMPLE_TIME_TOO_LONG);
+//!     let field = (*err).field;
+//!     assert_eq!(field[..3], [b'd' as _, b't' as _, 0]);
+//!     assert_eq!(ce150_f32_new(ctl, size_of::<ce150_f32_controller>(), cfg, 1e-3, err), CE150_OK);
+//!     assert_eq!(ce150_f32_reset(ctl, st, size_of::<ce150_f32_state>(), 0.0, 0.0, 0.56, 0.03), CE150_OK);
+//!     let mut out = ce150_f32_output::default();
+//!     assert_eq!(ce150_f32_step(ctl, st, 0.0, 0.0, 0.1, 0.0, &mut out), CE150_OK);
+//!     assert!(out.u1.abs() <= 1.0 && !out.fault);
+//!     // A state block never reset is refused, with zero thrust.
+//!     let mut junk = MaybeUninit::<ce150_f32_state>::zeroed();
+//!     assert_eq!(ce150_f32_step(ctl, junk.as_mut_ptr(), 0.0, 0.0, 0.0, 0.0, &mut out), CE150_ERR_NOT_INITIALISED);
+//!     assert_eq!((out.u1, out.u2, out.fault), (0.0, 0.0, true));
+//! }
+//! ```
+//!
 //! `unsafe` lives in this crate only (the core forbids it): every block dereferences a pointer
 //! the C caller passed, after the checks of [`storage`], and says why it is sound.
 #![no_std]
