@@ -485,7 +485,16 @@ unsafe fn step<F: Flavour, OC, OS, const INTERNALS: bool>(
     // measurement fails the range check and is bridged, a non-finite reference holds the last
     // good one (what `step_checked`'s flags would do), and a Q7.24 word is always a number.
     let finite = F::all_finite(q, r);
-    let o: ControllerOutput<F::S> = c.step(state, q.map(F::s), r.map(F::s));
+    // `step_checked` with every flag set is `step`, which is only `#[inline]`: at opt-level "z"
+    // it stays a call returning the whole output through memory, 200 instructions more on a
+    // Cortex-M0; so are `array::map`s.
+    let o: ControllerOutput<F::S> = c.step_checked(
+        state,
+        [F::s(q[0]), F::s(q[1])],
+        [F::s(r[0]), F::s(r[1])],
+        [true; 2],
+        [true; 2],
+    );
     let mode = match o.mode {
         FaultMode::Tracking => CE150_MODE_TRACKING,
         FaultMode::Bridging => CE150_MODE_BRIDGING,
@@ -493,7 +502,14 @@ unsafe fn step<F: Flavour, OC, OS, const INTERNALS: bool>(
         FaultMode::ForeignState => CE150_MODE_FOREIGN_STATE,
     };
     // SAFETY: `out` is non-null (checked) and writable (the caller's contract).
-    unsafe { out.write(F::output(o.u.map(F::c), o.fault, o.rejected, mode)) };
+    unsafe {
+        out.write(F::output(
+            [F::c(o.u[0]), F::c(o.u[1])],
+            o.fault,
+            o.rejected,
+            mode,
+        ))
+    };
     if INTERNALS && !internals.is_null() {
         let axis = |a: &AxisOutput<F::S>| {
             F::axis(
