@@ -21,7 +21,7 @@
 # comma-separated list; unset or empty, nothing changes:
 #   header    the generated header gets one more line (the staleness check must fail)
 #   checksum  the firmware's checksums altered (both targets must then differ)
-#   cost      the cost bounds lowered to a tenth
+#   cost      the cost bounds lowered to one instruction
 set -euo pipefail
 shopt -s inherit_errexit
 cd "$(dirname "$0")/.."
@@ -94,16 +94,17 @@ for t in "${targets[@]}"; do
   if [ "$t" = thumbv7em-none-eabihf ]; then
     board=m4f opt=3 scalar=F32 entry=ce150_f32_step machine="-machine mps2-an386 -cpu cortex-m4"
     # Target missed, measured 2026-12-15: SysTick replay mean 512.6 (the firmware's 463.7,
-    # +10.5 %), traced loop mean 499.3 (the firmware's 447, +12 %): the C API's pointer, magic
+    # +10.5 %), traced loop mean 499.3 (the firmware's 446, +12 %): the C API's pointer, magic
     # and finiteness checks and its output record. The bounds are 5 % above those figures.
-    max_systick=538 max_trace=524
+    max_systick=538 max_trace=524 fallback_trace=524
   else
     board=m0 opt=z scalar=I8F24 entry=ce150_q24_step machine="-machine microbit -cpu cortex-m0"
-    # Target missed, measured 2026-12-15: SysTick 2775.7 (the firmware's 2559.2, +8.5 %),
-    # traced 2770.8.
-    max_systick=2914 max_trace=2909
+    # Target met, measured 2026-12-15: SysTick 2587.0 (the firmware's 2559.2, +1.1 %), traced
+    # 2582.4 (the firmware's 2539, +1.7 %): the target itself is asserted ("target"), or, with
+    # no firmware trace to compare with, 5 % above the figure measured.
+    max_systick=target max_trace=target fallback_trace=2711
   fi
-  if planted cost; then max_systick=$((max_systick / 10)) max_trace=$((max_trace / 10)); fi
+  if planted cost; then max_systick=1 max_trace=1 fallback_trace=1; fi
   # The Rust firmware on the same board (built as scripts/check-firmware.sh builds it; cargo
   # reuses that build): its replay checksum and SysTick cost.
   fw_elf="$fw/target/opt-$opt/$t/release/closed-loop"
@@ -155,15 +156,18 @@ for t in "${targets[@]}"; do
     fw_trace=$(field "$(cat "target/firmware/$t.trace.txt")" loop_mean)
   fi
   python3 - "$t" "$(field "$c_line" instructions_per_step)" "$(field "$fw_line" instructions_per_step)" \
-    "$(field "$(cat "$out/$t.trace.txt")" loop_mean)" "$fw_trace" "$max_systick" "$max_trace" <<'PY' || fail=1
+    "$(field "$(cat "$out/$t.trace.txt")" loop_mean)" "$fw_trace" "$max_systick" "$max_trace" \
+    "$fallback_trace" <<'PY' || fail=1
 import sys
-t, c, f, ct, ft, bound_s, bound_t = sys.argv[1:]
-rows = [("SysTick replay mean", float(c), float(f), float(bound_s))]
+t, c, f, ct, ft, bound_s, bound_t, fallback = sys.argv[1:]
+# A bound of "target": the target itself, 5 % above the firmware's figure.
+bound = lambda b, theirs: 1.05 * theirs if b == "target" else float(b)
+rows = [("SysTick replay mean", float(c), float(f), bound(bound_s, float(f)))]
 if ft:
-    rows.append(("traced loop mean", float(ct), float(ft), float(bound_t)))
+    rows.append(("traced loop mean", float(ct), float(ft), bound(bound_t, float(ft))))
 else:
     print(f"ffi: {t}: traced loop mean {ct} (no firmware trace in target/firmware to compare)")
-    rows.append(("traced loop mean", float(ct), None, float(bound_t)))
+    rows.append(("traced loop mean", float(ct), None, float(fallback)))
 bad = []
 for what, ours, theirs, bound in rows:
     if theirs is not None:

@@ -18,7 +18,7 @@
 #   ffi         scripts/check-ffi.sh with a line added to the generated header (the staleness
 #               check must fail; seconds)
 #   ffi-qemu    scripts/check-ffi.sh with the firmware's checksums altered and the cost bounds
-#               lowered to a tenth (both boards must fail both; two minutes)
+#               lowered to one instruction (both boards must fail both; two minutes)
 #
 # Nothing in the working tree changes: the Rust tests run in a copy of it (under
 # target/negative-controls, removed afterwards), the scripts take their plants from environment
