@@ -85,8 +85,8 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 
 echo "ffi: Rust firmware reference"
 (cd "$fw" && cargo run --quiet --release --features host --bin host) > "$out/firmware-host.txt"
-field() { # text key
-  grep -o "$2=[^ ]*" <<< "$1" | head -1 | cut -d= -f2
+field() { # text key: the value, or nothing (a missing key is reported by the caller)
+  { grep -o "$2=[^ ]*" <<< "$1" || true; } | head -1 | cut -d= -f2
 }
 
 fail=0
@@ -116,10 +116,11 @@ for t in "${targets[@]}"; do
   elf="$out/$board/closed-loop.elf"
   echo "ffi: C example on $t under qemu ($machine)"
   timeout 300 qemu-system-arm $machine -nographic -monitor none -serial none \
-    -semihosting-config enable=on,target=native -icount shift=0 -kernel "$elf" 2>&1 | tee "$out/$t.txt"
+    -semihosting-config enable=on,target=native -icount shift=0 -kernel "$elf" 2>&1 \
+    | tee "$out/$t.txt" || { echo "ffi: $t: the C example failed" >&2; exit 1; }
   # (SYS_WRITE0, which the example prints with, goes to QEMU's stderr.)
   c_line=$(tr '\n' ' ' < "$out/$t.txt")
-  host_line=$(grep "scalar=$scalar " "$out/firmware-host.txt")
+  host_line=$(grep "scalar=$scalar " "$out/firmware-host.txt" || true)
   fw_line=$(cat "$out/$t.firmware.txt")
   if planted checksum; then
     c=$(field "$host_line" checksum)
