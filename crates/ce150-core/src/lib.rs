@@ -9,6 +9,7 @@ pub mod controller;
 pub mod discretize;
 pub mod error;
 pub mod fixed;
+pub mod linearize;
 pub mod observer;
 pub mod params;
 pub mod pid;
@@ -35,6 +36,7 @@ pub use controller::{
 };
 pub use error::ConfigError;
 pub use fixed::I8F24;
+pub use linearize::{Linearization, LinearizeError, OperatingPoint};
 pub use observer::{DisturbanceObserver, Estimate, ObserverConfig, ObserverState};
 pub use params::{ParamField, Params};
 pub use pid::{Pid, PidConfig};
