@@ -12,6 +12,7 @@ __all__ = [
     "DisturbanceObserver",
     "Controller",
     "Scenario",
+    "Episode",
     "simulate",
     "write_mcap",
     "sweep_range",
@@ -25,6 +26,8 @@ __all__ = [
     "PRESETS",
     "PARAMETER_NAMES",
     "METRIC_NAMES",
+    "STATE_NAMES",
+    "INPUT_NAMES",
     "__version__",
 ]
 AXES: List[str]
@@ -38,6 +41,10 @@ METRICS: List[Tuple[str, str, str]]
 PRESETS: List[str]
 PARAMETER_NAMES: List[str]
 METRIC_NAMES: List[str]
+#: The plant's state components, in ``Plant.state`` order.
+STATE_NAMES: List[str]
+#: The plant's inputs (u1, u2).
+INPUT_NAMES: List[str]
 __version__: str
 
 _Metrics = Dict[str, Dict[str, float]]
@@ -80,6 +87,24 @@ class Plant:
         dt: float,
         *,
         disturbance: Optional[npt.NDArray[np.float64]] = None,
+    ) -> npt.NDArray[np.float64]: ...
+    def linearize(
+        self,
+        elevation: float = 0.0,
+        azimuth: float = 0.0,
+        *,
+        state: Optional[npt.NDArray[np.float64]] = None,
+        u: Optional[npt.NDArray[np.float64]] = None,
+    ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def operating_point(
+        self, elevation: float = 0.0, azimuth: float = 0.0
+    ) -> Tuple[npt.NDArray[np.float64], Tuple[float, float]]: ...
+    def step(
+        self,
+        state: npt.NDArray[np.float64],
+        u: npt.NDArray[np.float64],
+        dt: float,
+        d: Optional[npt.NDArray[np.float64]] = None,
     ) -> npt.NDArray[np.float64]: ...
     def derivatives(
         self,
@@ -131,6 +156,31 @@ class Controller:
     def saturated(self) -> Tuple[bool, bool]: ...
     @property
     def fault(self) -> bool: ...
+
+@final
+class Episode:
+    """A scenario's plant stepped by the caller's commands (what ``ce150.gym`` wraps)."""
+
+    def __new__(
+        cls,
+        scenario: "Scenario",
+        *,
+        velocities: bool = False,
+        effort_weight: float = 0.01,
+        frame_skip: int = 1,
+    ) -> "Episode": ...
+    @property
+    def observation_size(self) -> int: ...
+    @property
+    def periods(self) -> int: ...
+    @property
+    def period(self) -> float: ...
+    @property
+    def state(self) -> npt.NDArray[np.float64]: ...
+    def reset(self, seed: Optional[int] = None) -> npt.NDArray[np.float64]: ...
+    def step(
+        self, action: npt.NDArray[np.float64]
+    ) -> Tuple[npt.NDArray[np.float64], float, bool]: ...
 
 @final
 class Scenario:

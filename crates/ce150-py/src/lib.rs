@@ -5,6 +5,8 @@ use pyo3::prelude::*;
 mod arrays;
 mod control;
 mod errors;
+mod gym;
+mod linearize;
 mod params;
 mod plant;
 mod run;
@@ -17,6 +19,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::PyObserver>()?;
     m.add_class::<control::PyController>()?;
     m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<gym::PyEpisode>()?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(run::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(run::sweep_range, m)?)?;
@@ -31,6 +34,14 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
         ce150_core::Params::PHYSICAL_NAMES.to_vec(),
     )?;
     m.add("AXES", ce150_sim::AXES.to_vec())?;
+    m.add(
+        "STATE_NAMES",
+        ce150_core::linearize::STATE_NAMES.to_vec(),
+    )?;
+    m.add(
+        "INPUT_NAMES",
+        ce150_core::linearize::INPUT_NAMES.to_vec(),
+    )?;
     // The tables, as (name, unit, ..., description) tuples: the Python layer and the stubs
     // derive their names from these.
     let channels: Vec<_> = ce150_sim::CHANNELS

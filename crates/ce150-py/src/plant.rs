@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 
 use crate::arrays;
 use crate::errors;
+use crate::linearize::state_from;
 use crate::params::PyParams;
 
 /// The CE150 plant: state (ψ, ψ̇, φ, φ̇, x₁, ω₁, x₂, ω₂, x_r) in rad, rad/s and MU.
@@ -18,11 +19,6 @@ pub struct PyPlant {
 
 /// A trimmed state and the inputs that hold it.
 type Trimmed<'py> = (Bound<'py, PyArray1<f64>>, (f64, f64));
-
-fn state_from(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<PlantState<f64>> {
-    let (_, v) = arrays::float64(obj, name, "(9,)", |s| s == [9])?;
-    Ok(PlantState::from_column_slice(&v))
-}
 
 #[pymethods]
 impl PyPlant {
@@ -139,6 +135,47 @@ impl PyPlant {
         self.state = out.1;
         let a = Array2::from_shape_vec((n + 1, 9), out.0).expect("n + 1 rows of 9");
         Ok(a.into_pyarray(py))
+    }
+
+    /// The Jacobians (A, B, C), float64 (9, 9), (9, 2), (2, 9), about the trim at
+    /// (`elevation`, `azimuth`) (rad), or about `state` and `u` if both are given.
+    #[pyo3(signature = (elevation = 0.0, azimuth = 0.0, *, state = None, u = None))]
+    fn linearize<'py>(
+        &self,
+        py: Python<'py>,
+        elevation: f64,
+        azimuth: f64,
+        state: Option<&Bound<'py, PyAny>>,
+        u: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<crate::linearize::Matrices<'py>> {
+        crate::linearize::linearize(py, &self.plant, elevation, azimuth, state, u)
+    }
+
+    /// The state at rest at (`elevation`, `azimuth`) (rad) and the inputs that hold it,
+    /// refusing what the stops or u_max forbid; `.state` is left alone.
+    #[pyo3(signature = (elevation = 0.0, azimuth = 0.0))]
+    fn operating_point<'py>(
+        &self,
+        py: Python<'py>,
+        elevation: f64,
+        azimuth: f64,
+    ) -> PyResult<crate::linearize::Trim<'py>> {
+        crate::linearize::trim_arrays(py, &self.plant, elevation, azimuth)
+    }
+
+    /// One RK4 step of `dt` s from `state` ((9,) float64) with inputs `u` ((2,) float64, MU,
+    /// saturated) and disturbances `d` ((2,), rad/s²); returns the next state, `.state` is left
+    /// alone.
+    #[pyo3(signature = (state, u, dt, d = None))]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: f64,
+        d: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::linearize::step(py, &self.plant, state, u, dt, d)
     }
 
     /// The state derivative at `state` with inputs `u` = (u₁, u₂) and disturbance `d` (rad/s²).
