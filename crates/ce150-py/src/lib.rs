@@ -34,14 +34,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
         ce150_core::Params::PHYSICAL_NAMES.to_vec(),
     )?;
     m.add("AXES", ce150_sim::AXES.to_vec())?;
-    m.add(
-        "STATE_NAMES",
-        ce150_core::linearize::STATE_NAMES.to_vec(),
-    )?;
-    m.add(
-        "INPUT_NAMES",
-        ce150_core::linearize::INPUT_NAMES.to_vec(),
-    )?;
+    m.add("STATE_NAMES", ce150_core::linearize::STATE_NAMES.to_vec())?;
+    m.add("INPUT_NAMES", ce150_core::linearize::INPUT_NAMES.to_vec())?;
     // The tables, as (name, unit, ..., description) tuples: the Python layer and the stubs
     // derive their names from these.
     let channels: Vec<_> = ce150_sim::CHANNELS
