@@ -1,4 +1,6 @@
-"""``python -m ce150 figures OUTDIR``: the README's figures for ``paper-sim`` and ``rig``."""
+"""``python -m ce150 figures OUTDIR``: the README's figures for ``paper-sim`` and ``rig``;
+``python -m ce150 loops OUTDIR``: the loop analysis of ``docs/results.md`` (``ce150.loops``,
+needs the ``control`` extra)."""
 
 from __future__ import annotations
 
@@ -33,10 +35,18 @@ def figures(outdir: str) -> List[str]:
 
 
 def main(argv: List[str]) -> int:
-    if len(argv) != 2 or argv[0] != "figures":
-        print("usage: python -m ce150 figures OUTDIR", file=sys.stderr)
+    if len(argv) != 2 or argv[0] not in ("figures", "loops"):
+        print(
+            "usage: python -m ce150 figures OUTDIR | python -m ce150 loops OUTDIR", file=sys.stderr
+        )
         return 2
-    for p in figures(argv[1]):
+    if argv[0] == "loops":
+        from ce150 import loop_report
+
+        written = loop_report.write(argv[1])
+    else:
+        written = figures(argv[1])
+    for p in written:
         print(p)
     return 0
 

@@ -1,0 +1,62 @@
+"""ce150.loops against independent references: the identified controllers' poles against
+their configurations, the sampled loop against a continuous-time PID written from its gains,
+and the preset PID's documented stable range."""
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("control")
+import control as ct  # noqa: E402
+
+import ce150  # noqa: E402
+from ce150 import loops  # noqa: E402
+
+DEG = math.pi / 180.0
+DT = 1e-3
+
+
+def poles(real):
+    a = real[0]
+    return np.sort_complex(np.log(np.linalg.eigvals(a).astype(complex)) / DT)
+
+
+def test_identified_controllers_have_the_configured_poles():
+    # PID: an integrator and the derivative filter 1/(T_d s + 1), T_d = 10 ms / 20 ms.
+    el = poles(loops.identify("pid", 0.0, 0))
+    np.testing.assert_allclose(el, [-100.0, 0.0], atol=1e-3)
+    az = poles(loops.identify("pid", 0.0, 1))
+    np.testing.assert_allclose(az, [-50.0, 0.0], atol=1e-3)
+    # dob (α = 1): acc = (q̈_des − Q s² q)/(1 − Q), Q = l1/(s² + l2 s + l1), so the poles of
+    # 1 − Q's inverse, 0 and −l2 = −1.7, the velocity filter's −1/5 ms, and the sampled
+    # differentiator's fast pole.
+    d = poles(loops.identify("dob", 0.3, 0))
+    for want in (0.0, -1.7, -200.0):
+        assert np.min(np.abs(d - want)) < 2e-3 * max(1.0, abs(want)), (want, d)
+
+
+def test_sampled_loop_matches_a_continuous_pid_written_from_its_gains():
+    psi = -20 * DEG
+    a, b, c = ce150.Plant().linearize(psi)
+    el = [0, 1, 4, 5]  # elevation, its rate, the main motor's two lags
+    g = ct.ss(a[np.ix_(el, el)], b[el, :1], c[:1, el], 0)
+    kp, ki, kd, td = 0.1, 0.01, 0.1, 0.01  # the `pid` preset's elevation gains
+    s = ct.tf("s")
+    pid = kp + ki / s + kd * s / (td * s + 1)
+    want = ct.poles(ct.feedback(pid * g, 1))
+    ctrl = (loops.identify("pid", psi, 0), loops.identify("pid", psi, 1))
+    got = loops.closed_loop_poles(psi, ctrl, DT, coupled=False)
+    # Every slow continuous pole (|s| < 20 s⁻¹) has a sampled counterpart within 1 %.
+    for p in want[np.abs(want) < 20]:
+        assert np.min(np.abs(got - p)) < 0.01 * max(1.0, abs(p)), (p, got)
+
+
+def test_the_preset_pid_holds_minus_45_to_plus_15_degrees_and_not_20():
+    # docs/results.md: stable on [−45°, +15°] for the elevation alone, unstable at +20°.
+    pts = loops.analyse("pid", [e * DEG for e in (-45, -30, 0, 15, 20)], coupled=False)
+    worst = [p.worst for p in pts]
+    assert all(w < 0 for w in worst[:4]), worst
+    assert worst[4] > 0.05, worst
+    # Stable but barely: the margins at u1 are small and positive.
+    assert 0 < pts[0].phase_margin < 10 and pts[0].gain_margin > 0
