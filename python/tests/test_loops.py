@@ -60,3 +60,23 @@ def test_the_preset_pid_holds_minus_45_to_plus_15_degrees_and_not_20():
     assert worst[4] > 0.05, worst
     # Stable but barely: the margins at u1 are small and positive.
     assert 0 < pts[0].phase_margin < 10 and pts[0].gain_margin > 0
+
+
+def test_lqi_design_solves_the_riccati_equation_and_places_its_poles():
+    import scipy.linalg
+
+    from ce150 import lqi
+
+    d = lqi.design(30 * DEG)
+    # The gain from an independent solver of the same Riccati equation.
+    p = scipy.linalg.solve_continuous_are(d.a, d.b, lqi.DEFAULT_Q, lqi.DEFAULT_R)
+    np.testing.assert_allclose(d.gain, np.linalg.solve(lqi.DEFAULT_R, d.b.T @ p), rtol=1e-6)
+    closed = np.linalg.eigvals(d.a - d.b @ d.gain)
+    np.testing.assert_allclose(np.sort_complex(closed), np.sort_complex(d.poles), rtol=1e-8)
+    assert np.max(closed.real) < 0  # stabilises the +1.9 s⁻¹ pole at +30°
+    with pytest.raises(ValueError, match="r: must be positive definite"):
+        lqi.design(0.0, r=np.diag([1.0, 0.0]))
+    with pytest.raises(ValueError, match="q: must be positive semidefinite"):
+        lqi.design(0.0, q=-np.eye(11))
+    with pytest.raises(ValueError, match="q: expected shape"):
+        lqi.design(0.0, q=np.eye(3))
