@@ -3,8 +3,8 @@
 its boundary layer. ``paper`` (the sign law) has no linear region and is left out.
 
 Nothing here re-writes a law. Each preset's controller is the Rust one (``ce150.Controller``),
-identified about the trim: its response to an impulse of 10⁻⁵ rad on one measured angle, minus
-the unperturbed run, is the Markov sequence of its linearisation, from which the eigensystem
+identified about the trim: its responses to impulses of ±10⁻⁵ rad on one measured angle, their
+central difference, are the Markov sequence of its linearisation, from which the eigensystem
 realisation algorithm (Ho–Kalman/ERA, an SVD of the Hankel matrix) gives a minimal state-space
 model; ``identify`` checks that the model reproduces the sequence. The plant is
 ``Plant.linearize`` discretised with a zero-order hold at the controller's sample time, so the
@@ -62,7 +62,7 @@ def _markov(
     _, u0 = Plant().operating_point(elevation, 0.0)
     q0 = (elevation, 0.0)
     runs = []
-    for e in (0.0, _EPS):
+    for e in (-_EPS, _EPS):
         c = Controller(preset, dt, None, **gains)
         c.reset(q0[0], q0[1], u0[0], u0[1])
         out = np.empty((n, 2))
@@ -72,7 +72,9 @@ def _markov(
                 q[axis] += e
             out[k] = c.step(q[0], q[1], q0[0], q0[1])
         runs.append(out)
-    h = (runs[1] - runs[0]) / _EPS
+    # Central differences: a smooth nonlinearity (the propeller inverse's root) leaves an error
+    # of order ε², not ε.
+    h = (runs[1] - runs[0]) / (2 * _EPS)
     other = h[:, 1 - axis]
     if np.max(np.abs(other)) > 1e-9 * max(1.0, float(np.max(np.abs(h[:, axis])))):
         raise RuntimeError(f"{preset}: the axes' controllers are coupled; the analysis assumes not")

@@ -31,9 +31,11 @@ def test_identified_controllers_have_the_configured_poles():
     # dob (α = 1): acc = (q̈_des − Q s² q)/(1 − Q), Q = l1/(s² + l2 s + l1), so the poles of
     # 1 − Q's inverse, 0 and −l2 = −1.7, the velocity filter's −1/5 ms, and the sampled
     # differentiator's fast pole.
+    # Sampled, the observer's −l2 moves by a fraction of a percent.
     d = poles(loops.identify("dob", 0.3, 0))
+    assert len(d) == 3, d
     for want in (0.0, -1.7, -200.0):
-        assert np.min(np.abs(d - want)) < 2e-3 * max(1.0, abs(want)), (want, d)
+        assert np.min(np.abs(d - want)) < 1e-2 * max(1.0, abs(want)), (want, d)
 
 
 def test_sampled_loop_matches_a_continuous_pid_written_from_its_gains():
@@ -80,3 +82,31 @@ def test_lqi_design_solves_the_riccati_equation_and_places_its_poles():
         lqi.design(0.0, q=-np.eye(11))
     with pytest.raises(ValueError, match="q: expected shape"):
         lqi.design(0.0, q=np.eye(3))
+
+
+def test_the_predicted_dob_instability_is_the_nonlinear_simulations_growth():
+    # A 0.001° reference step from the hover, simulated by the Rust simulator on the nonlinear
+    # plant: the error's envelope grows at the rate of the loop's unstable pole.
+    sc = ce150.Scenario.parse(
+        """
+        name = "tiny-step"
+        description = "a 0.001° elevation step from the hover"
+        duration = 22.0
+        [initial]
+        state = "trimmed"
+        elevation_deg = 0.0
+        azimuth_deg = 0.0
+        [reference]
+        elevation = [{ at = 0.0, hold_deg = 0.001 }]
+        azimuth = [{ at = 0.0, hold_deg = 0.0 }]
+        """
+    )
+    r = ce150.simulate(sc, preset="dob")
+    e = np.abs(r.elevation - 0.001 * DEG)
+    # The growth rate: a line through the logarithms of the error's local maxima from 6 s on.
+    k = np.nonzero((e[1:-1] > e[:-2]) & (e[1:-1] >= e[2:]) & (r.t[1:-1] > 6.0))[0] + 1
+    growth = np.polyfit(r.t[k], np.log(e[k]), 1)[0]
+    (point,) = loops.analyse("dob", [0.0])
+    assert point.worst > 0.3
+    assert abs(growth - point.worst) < 0.05 * point.worst, (growth, point.worst)
+    assert e.max() < 1 * DEG  # still small: the linear regime
