@@ -11,7 +11,48 @@ use ce150_core::DEG;
 pub const PAPER_SIM_GUST: f64 = 2.0;
 
 /// Names of the built-in scenarios, in listing order.
-pub const NAMES: [&str; 4] = ["nominal", "paper-sim", "paper-sim-strong", "rig"];
+pub const NAMES: [&str; 6] = [
+    "nominal",
+    "paper-sim",
+    "paper-sim-strong",
+    "rig",
+    "ident-excitation",
+    "ident-statics",
+];
+
+/// Elevation levels of `ident-excitation`, deg, one every 2 s: a multilevel pseudo-random
+/// sequence over the operating range (every level, both signs, steps of every size).
+pub const EXCITATION_ELEVATION: [f64; 30] = [
+    0.0, 15.0, -10.0, 30.0, 5.0, -25.0, 20.0, 35.0, -5.0, 10.0, -20.0, 25.0, 0.0, 30.0, -15.0,
+    15.0, -30.0, 5.0, 25.0, -10.0, 20.0, -5.0, 35.0, 0.0, 10.0, -25.0, 30.0, 15.0, -15.0, 0.0,
+];
+
+/// Azimuth levels of `ident-excitation`, deg, one every 3 s.
+pub const EXCITATION_AZIMUTH: [f64; 20] = [
+    0.0, 40.0, -30.0, 80.0, 10.0, -60.0, 60.0, -20.0, 100.0, 30.0, -80.0, 20.0, -40.0, 70.0,
+    -10.0, 50.0, -90.0, 0.0, 45.0, -45.0,
+];
+
+/// Elevations of the static holds of `ident-statics`, deg, 8 s each.
+pub const STATIC_ELEVATIONS: [f64; 6] = [-30.0, -15.0, 0.0, 15.0, 30.0, 40.0];
+
+/// The 4096-count encoders and 0.02° of noise the rig stand-ins assume.
+fn rig_sensor(seed: u64) -> Sensor {
+    Sensor {
+        quantization: 2.0 * std::f64::consts::PI / 4096.0,
+        noise_std: 0.02 * DEG,
+        seed,
+    }
+}
+
+fn every(period: f64, levels: &[f64]) -> Program {
+    let steps: Vec<(f64, f64)> = levels
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| (i as f64 * period, v))
+        .collect();
+    program(&steps)
+}
 
 fn program(steps: &[(f64, f64)]) -> Program {
     let rad: Vec<(f64, f64)> = steps.iter().map(|&(t, v)| (t, v * DEG)).collect();
@@ -121,6 +162,30 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                 "rig",
                 "stand-in for the paper's experiments (Fig. 7-9): quantisation, noise, Coulomb friction, delay, ±10 % parameters",
                 61.0,
+            )
+        },
+        "ident-excitation" => Scenario {
+            reference: [
+                every(2.0, &EXCITATION_ELEVATION),
+                every(3.0, &EXCITATION_AZIMUTH),
+            ],
+            sensor: rig_sensor(5),
+            ..base(
+                "ident-excitation",
+                "identification data: closed loop over the operating range, pseudo-random multilevel steps on both references (record on the rig, then `identify`)",
+                60.0,
+            )
+        },
+        "ident-statics" => Scenario {
+            reference: [
+                every(8.0, &STATIC_ELEVATIONS),
+                Program::constant(0.0),
+            ],
+            sensor: rig_sensor(6),
+            ..base(
+                "ident-statics",
+                "identification data: static holds at six elevations for the gravity torque and the main motor's static characteristic",
+                48.0,
             )
         },
         _ => return None,

@@ -4,6 +4,7 @@
 pub mod builtin;
 pub mod file;
 pub mod gains;
+pub mod identify;
 pub mod log;
 pub mod metrics;
 pub mod output;
