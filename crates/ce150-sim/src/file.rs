@@ -127,6 +127,7 @@ struct FileSegment {
 #[serde(deny_unknown_fields)]
 struct FileController {
     preset: Option<Spanned<String>>,
+    model: Option<Spanned<String>>,
     elevation: Option<BTreeMap<Spanned<String>, Spanned<f64>>>,
     azimuth: Option<BTreeMap<Spanned<String>, Spanned<f64>>>,
 }
@@ -154,6 +155,7 @@ struct FilePlant {
     coulomb_elevation: Option<Spanned<f64>>,
     coulomb_azimuth: Option<Spanned<f64>>,
     deviation: Option<BTreeMap<Spanned<String>, Spanned<f64>>>,
+    params: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -204,15 +206,27 @@ pub fn load(path: &Path) -> Result<Scenario, FileError> {
         || "scenario".to_string(),
         |s| s.to_string_lossy().into_owned(),
     );
-    parse(&src, &name, &stem)
+    parse_in(&src, &name, &stem, path.parent())
 }
 
 /// Parses scenario text; `file` names it in errors, `default_name` names the scenario if the
 /// text does not.
 pub fn parse(src: &str, file: &str, default_name: &str) -> Result<Scenario, FileError> {
+    parse_in(src, file, default_name, None)
+}
+
+/// [`parse`], with the parameter files it names (`model`, `params`) relative to `dir` (the
+/// scenario file's directory; the working directory if `None`).
+pub fn parse_in(
+    src: &str,
+    file: &str,
+    default_name: &str,
+    dir: Option<&Path>,
+) -> Result<Scenario, FileError> {
     let mut r = Reader {
         src,
         file,
+        dir,
         spans: BTreeMap::new(),
     };
     let f: FileScenario = toml::from_str(src).map_err(|e| {
@@ -228,6 +242,7 @@ pub fn parse(src: &str, file: &str, default_name: &str) -> Result<Scenario, File
 struct Reader<'a> {
     src: &'a str,
     file: &'a str,
+    dir: Option<&'a Path>,
     /// Where each setting the file wrote sits, by the field paths of [`Scenario::validate`].
     spans: BTreeMap<String, Range<usize>>,
 }
@@ -584,7 +599,27 @@ impl Reader<'_> {
         })
     }
 
+    /// A parameter file the scenario names, relative to the scenario's directory; its own
+    /// errors come with the key that named it.
+    fn param_file(
+        &mut self,
+        key: &str,
+        v: &Spanned<String>,
+    ) -> Result<crate::param_file::ParamSet, FileError> {
+        self.note(key, v);
+        let p = Path::new(v.get_ref());
+        let path = match self.dir {
+            Some(d) if p.is_relative() => d.join(p),
+            _ => p.to_path_buf(),
+        };
+        crate::param_file::load(&path)
+            .map_err(|e| self.error(Some(v.span()), format!("`{key}`: {e}")))
+    }
+
     fn controller(&mut self, sc: &mut Scenario, c: FileController) -> Result<(), FileError> {
+        if let Some(m) = &c.model {
+            sc.model = self.param_file("controller.model", m)?;
+        }
         if let Some(p) = &c.preset {
             self.note("controller.preset", p);
             sc.preset = Preset::from_name(p.get_ref()).ok_or_else(|| {
@@ -618,6 +653,9 @@ impl Reader<'_> {
     }
 
     fn plant(&mut self, sc: &mut Scenario, p: FilePlant) -> Result<(), FileError> {
+        if let Some(f) = &p.params {
+            sc.plant = self.param_file("plant.params", f)?;
+        }
         if let Some(u) = &p.uniform {
             sc.deviation.uniform = self.num("plant.uniform", u);
         }

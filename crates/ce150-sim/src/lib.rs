@@ -8,6 +8,7 @@ pub mod identify;
 pub mod log;
 pub mod metrics;
 pub mod output;
+pub mod param_file;
 pub mod report;
 pub mod rng;
 pub mod run;

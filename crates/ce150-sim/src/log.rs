@@ -481,8 +481,8 @@ pub fn write_log_to(
     cancel: Option<&AtomicBool>,
 ) -> Result<PathBuf, LogError> {
     let path = f.target().to_path_buf();
-    let nominal = Params::default();
-    let plant = sc.plant_params(&nominal);
+    let plant = sc.plant_params(&Params::default());
+    let nominal = sc.model_params(&Params::default());
     let ctx = LogContext {
         scenario: sc,
         run,

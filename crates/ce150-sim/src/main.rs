@@ -27,6 +27,11 @@ const USAGE: &str = "usage:
   ce150-sim sweep SCENARIO [-n N] [--uncertainty F] [--seed S] [--preset NAME]
                   [--threads T] [--csv FILE] [--force]
       Monte Carlo over uniform ±F parameter draws (default N = 100, F = 0.3, S = 0)
+  ce150-sim identify LOG... [--fix NAME[=VALUE]]... [--free NAME]... [--validate LOG]...
+                     [--out PARAMS.toml] [--force] [--segment S] [--warmup S] [--threads T]
+      fit the plant's parameters to logs (MCAP from `run`, or CSV with t,u1,u2,psi,phi);
+      a_psi is fixed by default (angle logs fix torques only relative to the inertia);
+      see docs/identification.md
 SCENARIO is a built-in name or a path to a .toml scenario file (see scenarios/example.toml).
 presets: paper, dob, pid, actuator-aware";
 
@@ -132,6 +137,7 @@ fn run(args: &[String]) -> Result<(), Failure> {
             ],
             &["--force"],
         )?),
+        "identify" => cmd_identify(rest),
         "-h" | "--help" | "help" => emit(&format!("{USAGE}\n")),
         other => Err(Usage(format!("unknown command {other:?}{SEE_HELP}"))),
     }
@@ -579,4 +585,81 @@ fn sweep_csv(r: &SweepResult) -> String {
         out.push('\n');
     }
     out
+}
+
+/// `identify LOG... [options]`: its own parser, for the repeated options and several logs.
+fn cmd_identify(args: &[String]) -> Result<(), Failure> {
+    use ce150_sim::identify::{self, IdentifyConfig};
+    let mut cfg = IdentifyConfig::default();
+    let (mut logs, mut validate) = (Vec::new(), Vec::new());
+    let (mut out, mut force) = (None, false);
+    let mut it = args.iter();
+    let number = |name: &str, v: &str| -> Result<f64, Failure> {
+        v.parse::<f64>()
+            .map_err(|_| Usage(format!("{name} needs a number (got {v:?}){SEE_HELP}")))
+    };
+    while let Some(a) = it.next() {
+        let mut value = || {
+            it.next()
+                .cloned()
+                .ok_or_else(|| Usage(format!("{a} needs a value{SEE_HELP}")))
+        };
+        match a.as_str() {
+            "--fix" => {
+                let v = value()?;
+                let (name, val) = match v.split_once('=') {
+                    Some((n, x)) => (n.to_string(), Some(number(&format!("--fix {n}"), x)?)),
+                    None => (v, None),
+                };
+                cfg.fix.push((name, val));
+            }
+            "--free" => cfg.free.push(value()?),
+            "--validate" => validate.push(value()?),
+            "--out" => out = Some(value()?),
+            "--segment" => cfg.segment = number(a, &value()?)?,
+            "--warmup" => cfg.warmup = number(a, &value()?)?,
+            "--threads" => {
+                let v = value()?;
+                cfg.threads = v
+                    .parse()
+                    .map_err(|_| Usage(format!("--threads needs a count (got {v:?}){SEE_HELP}")))?;
+            }
+            "--force" => force = true,
+            o if o.starts_with('-') => {
+                return Err(Usage(format!("unexpected option {o:?}{SEE_HELP}")));
+            }
+            _ => logs.push(a.clone()),
+        }
+    }
+    if logs.is_empty() {
+        return Err(Usage(format!("missing log{SEE_HELP}")));
+    }
+    // Checked before the work: the selection, and that the output may be written.
+    identify::selection(&cfg).map_err(|e| Usage(e.to_string()))?;
+    let target = out.as_ref().map(|o| open_output(Path::new(o), force)).transpose()?;
+    let u_max = cfg.start.u_max;
+    let read = |names: &[String]| -> Result<Vec<identify::IdLog>, Failure> {
+        names
+            .iter()
+            .map(|n| identify::input::read(Path::new(n), u_max).map_err(|e| Usage(e.to_string())))
+            .collect()
+    };
+    let fit_logs = read(&logs)?;
+    let val_logs = read(&validate)?;
+    let id = identify::identify(&fit_logs, &cfg).map_err(|e| Usage(e.to_string()))?;
+    let mut val = Vec::new();
+    for l in &val_logs {
+        let (fit, _) = identify::simulate_log(&id.params, l, &cfg).map_err(|e| Usage(e.to_string()))?;
+        val.push((l.name.clone(), fit));
+    }
+    let mut text = identify::report::text(&id, &val);
+    if let Some(mut file) = target {
+        let toml = identify::report::toml(&id, &logs);
+        file.writer()
+            .write_all(toml.as_bytes())
+            .map_err(|e| Runtime(format!("cannot write {}: {e}", file.target().display())))?;
+        let path = file.commit().map_err(|e| Runtime(e.to_string()))?;
+        let _ = writeln!(text, "parameters: {}", path.display());
+    }
+    emit(&text)
 }

@@ -211,11 +211,11 @@ pub fn run_logged(
     options: &LogOptions,
 ) -> Result<(Summary, PathBuf, usize), LoggedError> {
     let p = preset.unwrap_or(sc.preset);
-    let nominal = Params::default();
-    let plant = sc.plant_params(&nominal);
+    let plant = sc.plant_params(&Params::default());
+    let nominal = sc.model_params(&Params::default());
     let path = file.target().to_path_buf();
     let mcap = |e| LoggedError::Log(LogError::Mcap(path.clone(), e));
-    sc.validate(&nominal)
+    sc.validate(&Params::default())
         .map_err(|e| LoggedError::Sim(e.into()))?;
     let seekable = file.writer().seekable();
     let mut log =

@@ -3,6 +3,7 @@
 //! others are read from TOML ([`crate::file`]); both end up as this one type.
 
 use ce150_core::{Params, Preset};
+use crate::param_file::ParamSet;
 use serde::{Deserialize, Serialize};
 
 use crate::gains::Gains;
@@ -572,6 +573,14 @@ pub struct Scenario {
     /// Sensor faults injected into the measurements (to try the controller's fault policy).
     #[serde(default)]
     pub faults: Vec<SensorFault>,
+    /// The controller's nominal model: these values over the published parameters (a fitted
+    /// model from `identify`, say). The plant does not follow it.
+    #[serde(default)]
+    pub model: ParamSet,
+    /// The plant's parameters before the deviation: these values over the published ones (a
+    /// fitted model as the plant, say).
+    #[serde(default)]
+    pub plant: ParamSet,
 }
 
 /// What an injected sensor fault does to a measurement.
@@ -669,6 +678,8 @@ impl Scenario {
             sensor: Sensor::PERFECT,
             delay: false,
             faults: Vec::new(),
+            model: ParamSet::default(),
+            plant: ParamSet::default(),
         }
     }
 
@@ -682,9 +693,15 @@ impl Scenario {
         [self.reference[0].at(t), self.reference[1].at(t)]
     }
 
-    /// The plant's parameters: `nominal` deviated, plus the unmodelled friction.
+    /// The controller's nominal model: `published` with the scenario's `model` values.
+    pub fn model_params(&self, published: &Params) -> Params {
+        self.model.apply(published)
+    }
+
+    /// The plant's parameters: `nominal` (the published ones) with the scenario's `plant`
+    /// values, deviated, plus the unmodelled friction.
     pub fn plant_params(&self, nominal: &Params) -> Params {
-        let mut p = self.deviation.apply(nominal);
+        let mut p = self.deviation.apply(&self.plant.apply(nominal));
         p.c_psi += self.coulomb[0];
         p.c_phi += self.coulomb[1];
         p

@@ -61,7 +61,7 @@ pub fn controller_config(
     preset: Option<Preset>,
 ) -> Result<ControllerConfig, SimError> {
     let p = preset.unwrap_or(sc.preset);
-    let mut cfg = ControllerConfig::preset(p, &Params::default());
+    let mut cfg = ControllerConfig::preset(p, &sc.model_params(&Params::default()));
     if p == sc.preset {
         gains::apply(&mut cfg, &sc.gains).map_err(|(axis, e)| SimError::Gain(axis, e))?;
     }

@@ -258,7 +258,7 @@ impl Scenario {
 
     /// The scenario's own preset with its gain overrides, each axis checked by the core.
     fn validate_controller(&self) -> Result<(), Invalid> {
-        let mut cfg = ControllerConfig::preset(self.preset, &Params::default());
+        let mut cfg = ControllerConfig::preset(self.preset, &self.model_params(&Params::default()));
         let axes = [&mut cfg.elevation, &mut cfg.azimuth];
         for (i, (axis, gains)) in axes.into_iter().zip(&self.gains).enumerate() {
             let name = AXES[i];

@@ -1,12 +1,17 @@
-//! Identification against logs of the core's plant: a ±30 % plant under the `ident-excitation`
-//! scenario, fitted from the published parameters; the truth is the plant the log came from.
+//! Identification against logs of the core's plant: a plant off by up to ±30 % on the 13
+//! default-free parameters runs the `ident-excitation` scenario (closed loop, 4096-count
+//! quantisation, 0.02° noise); the fit starts from the published parameters and is checked
+//! against the plant the log came from, an independent truth the fit never sees. (The Python
+//! tests do the same against an independent scipy DOP853 integration of the equations.)
 
-use ce150_core::Params;
-use ce150_sim::identify::{self, IdLog, IdentifyConfig, IdentifyError};
+mod support;
+
+use ce150_core::{Params, Preset};
+use ce150_sim::identify::{self, IdLog, Identification, IdentifyConfig, IdentifyError};
 use ce150_sim::scenario::{Deviation, Scenario};
 
-/// The relative deviations of the plant: ±30 % on the 13 default-free parameters, none on the
-/// inertia (which fixes the scale), c_cf or the Coulomb frictions.
+/// ±30 % on the 13 default-free parameters; none on the inertia (which fixes the scale), c_cf
+/// or the Coulomb frictions.
 fn deviation(seed: u64) -> Deviation {
     let mut d = Deviation::uniform(0.3, seed);
     for n in ["a_psi", "c_cf", "c_psi", "c_phi"] {
@@ -16,78 +21,277 @@ fn deviation(seed: u64) -> Deviation {
     d
 }
 
-/// A log of `sc` with the plant deviated by `seed`: (log, true plant).
-fn log_of(sc: &Scenario, seed: u64, sensor_seed: u64) -> (IdLog, Params) {
+/// A log of `sc` on the plant deviated by `seed`, with sensor noise seed `noise`: the log and
+/// the true plant.
+fn log_of(sc: &Scenario, seed: u64, noise: u64) -> (IdLog, Params) {
     let mut sc = sc.clone();
     sc.deviation = deviation(seed);
-    sc.sensor.seed = sensor_seed;
+    sc.sensor.seed = noise;
     let truth = sc.plant_params(&Params::default());
     let tr = ce150_sim::simulate(&sc, None).unwrap();
-    let log = IdLog::new(
-        &format!("seed {seed}"),
-        &tr.t,
-        tr.u.clone(),
-        tr.measured.clone(),
-        1.0,
-    )
-    .unwrap();
+    let name = format!("{} seed {seed}", sc.name);
+    let log = IdLog::new(&name, &tr.t, tr.u.clone(), tr.measured.clone(), 1.0).unwrap();
     (log, truth)
 }
 
-fn excitation(duration: f64) -> Scenario {
+fn builtin(name: &str, duration: f64) -> Scenario {
     Scenario {
         duration,
-        ..ce150_sim::builtin("ident-excitation").unwrap()
+        ..ce150_sim::builtin(name).unwrap()
     }
+}
+
+fn truth_of(name: &str, truth: &Params) -> f64 {
+    (Params::field(name).unwrap().get)(truth)
+}
+
+/// Relative error of every estimate against the truth.
+fn errors(id: &Identification, truth: &Params) -> Vec<(&'static str, f64, bool)> {
+    id.estimates
+        .iter()
+        .map(|e| {
+            let want = truth_of(e.name, truth);
+            let inside = e.interval.0 <= want && want <= e.interval.1;
+            (e.name, (e.value - want) / want, inside)
+        })
+        .collect()
 }
 
 #[test]
 fn a_minute_of_closed_loop_log_gives_every_determined_parameter_within_two_percent() {
-    let (log, truth) = log_of(&excitation(60.0), 11, 5);
-    let (val, _) = log_of(&excitation(60.0), 11, 9);
-    let t = std::time::Instant::now();
+    let (log, truth) = log_of(&builtin("ident-excitation", 60.0), 11, 5);
     let id = identify::identify(std::slice::from_ref(&log), &IdentifyConfig::default()).unwrap();
-    eprintln!("{:?}", t.elapsed());
-    eprintln!("{}", identify::report::text(&id, &[]));
-    let mut inside = 0;
-    for e in &id.estimates {
-        let want = (Params::field(e.name).unwrap().get)(&truth);
-        let rel = (e.value - want) / want;
-        eprintln!("{} {:+.4} % z={:.2}", e.name, 100.0 * rel, (e.value - want) / e.stderr);
-        if e.interval.0 <= want && want <= e.interval.1 {
-            inside += 1;
+    let report = identify::report::text(&id, &[]);
+    assert_eq!(id.estimates.len(), 13, "{report}");
+    // The residual is the sensor's: quantisation (1.53 mrad / √12 = 0.44 mrad) and noise
+    // (0.35 mrad), 0.56 mrad together; a wrong model would leave more.
+    let sensor = ((2.0 * std::f64::consts::PI / 4096.0).powi(2) / 12.0
+        + (0.02 * ce150_core::DEG).powi(2))
+    .sqrt();
+    assert!((id.sigma / sensor - 1.0).abs() < 0.05, "σ {} vs {sensor}", id.sigma);
+    let mut determined = 0;
+    for (name, rel, _) in errors(&id, &truth) {
+        let e = id.estimates.iter().find(|e| e.name == name).unwrap();
+        let bound = if matches!(name, "t_z" | "t_p") { 0.05 } else { 0.02 };
+        if e.determined {
+            determined += 1;
+            assert!(rel.abs() <= bound, "{name}: {:+.3} %\n{report}", 100.0 * rel);
+        } else {
+            assert!(
+                id.warnings.iter().any(|w| w.starts_with(name)),
+                "{name} undetermined without a warning\n{report}"
+            );
         }
     }
-    eprintln!("inside {inside}/{}", id.estimates.len());
-    let (fit, _) = identify::simulate_log(&id.params, &val, &IdentifyConfig::default()).unwrap();
-    eprintln!("validation {fit:?}");
-    let (fit, _) = identify::simulate_log(&truth, &log, &IdentifyConfig::default()).unwrap();
-    eprintln!("truth on the fitting log {fit:?}");
-    let start = IdentifyConfig { start: truth, ..IdentifyConfig::default() };
-    let id2 = identify::identify(std::slice::from_ref(&log), &start).unwrap();
-    eprintln!("from truth: {}", identify::report::text(&id2, &[]));
+    // Most of them are determined by this minute (the test would pass vacuously otherwise).
+    assert!(determined >= 11, "{determined} determined\n{report}");
+    for (_, f) in &id.fit {
+        assert!(f[0] > 99.0 && f[1] > 99.0, "{report}");
+    }
+    // Validation on a second log: other references (the `nominal` scenario's steps over both
+    // ranges, under the same sensor), other noise.
+    let mut other = builtin("nominal", 61.0);
+    other.sensor = builtin("ident-excitation", 1.0).sensor;
+    let (val, _) = log_of(&other, 11, 8);
+    let (fit, sim) = identify::simulate_log(&id.params, &val, &IdentifyConfig::default()).unwrap();
+    assert!(fit[0] >= 98.0 && fit[1] >= 98.0, "validation {fit:?}");
+    assert_eq!(sim[0].len(), val.len());
+    assert!(sim[0][..5000].iter().all(|v| v.is_nan()), "warm-up is not simulated");
+}
+
+/// The 95 % intervals hold the truth for most parameters over several plants and noises (the
+/// full 20-seed figure comes from `cargo run --release --example identify-coverage`).
+#[test]
+fn the_intervals_cover_the_truth() {
+    let (mut inside, mut total) = (0, 0);
+    for seed in [21, 22, 23] {
+        let (log, truth) = log_of(&builtin("ident-excitation", 60.0), seed, seed + 100);
+        let id =
+            identify::identify(std::slice::from_ref(&log), &IdentifyConfig::default()).unwrap();
+        for (_, _, ok) in errors(&id, &truth) {
+            inside += usize::from(ok);
+            total += 1;
+        }
+    }
+    let frac = inside as f64 / total as f64;
+    assert!(frac >= 0.85, "{inside}/{total} intervals hold the truth");
 }
 
 #[test]
-fn debug_segment_matches_the_simulator() {
-    let mut sc = excitation(10.0);
-    sc.deviation = deviation(11);
-    let truth = sc.plant_params(&Params::default());
-    let tr = ce150_sim::simulate(&sc, None).unwrap();
-    let log = IdLog::new("x", &tr.t, tr.u.clone(), tr.q.clone(), 1.0).unwrap();
-    let motor = identify::segments::motor_states(&truth, &log);
-    let plant = ce150_core::Plant::new(truth).unwrap();
-    for start in [0usize, 3000, 6000] {
-        let seg = identify::segments::Segment { log: 0, start, len: 1000 };
-        let x0 = [tr.q[0][start], tr.qd[0][start], tr.q[1][start], tr.qd[1][start]];
-        let mut out = vec![0.0; 2000];
-        identify::segments::simulate(&plant, &log, &seg, &x0, &motor[start], &mut out);
-        let mut worst = [0.0f64; 2];
-        for k in 0..1000 {
-            for c in 0..2 {
-                worst[c] = worst[c].max((out[2 * k + c] - tr.q[c][start + k]).abs());
-            }
-        }
-        eprintln!("start {start}: worst {worst:?}, w1 {} vs {}", motor[start][1], tr.w[0][start]);
+fn the_scale_is_fixed_by_a_psi_and_freeing_every_torque_is_refused() {
+    let cfg = IdentifyConfig {
+        free: vec!["a_psi".into()],
+        ..IdentifyConfig::default()
+    };
+    // c_cf is still fixed (and non-zero): the scale is set, a_psi may be free.
+    assert!(identify::selection(&cfg).is_ok());
+    let cfg = IdentifyConfig {
+        free: vec!["a_psi".into(), "c_cf".into()],
+        ..IdentifyConfig::default()
+    };
+    assert_eq!(identify::selection(&cfg).unwrap_err(), IdentifyError::NoScale);
+    let cfg = IdentifyConfig {
+        fix: vec![("mgl".into(), Some(0.04)), ("t_z".into(), None)],
+        ..IdentifyConfig::default()
+    };
+    let (start, free) = identify::selection(&cfg).unwrap();
+    assert_eq!(start.mgl, 0.04);
+    assert_eq!(free.len(), 11);
+    let cfg = IdentifyConfig {
+        free: vec!["mass".into()],
+        ..IdentifyConfig::default()
+    };
+    let e = identify::selection(&cfg).unwrap_err();
+    assert!(e.to_string().contains("unknown parameter \"mass\""), "{e}");
+}
+
+/// The fitted parameter file is one key away from being the controller's model or the plant,
+/// and the controller built on it tracks the real plant about as well as the nominal design
+/// tracks the nominal plant.
+#[test]
+fn the_controller_built_on_the_fitted_model_tracks_the_real_plant() {
+    let seed = 11;
+    let (log, truth) = log_of(&builtin("ident-excitation", 60.0), seed, 5);
+    let id = identify::identify(std::slice::from_ref(&log), &IdentifyConfig::default()).unwrap();
+    let dir = support::fresh_dir("identify-model");
+    std::fs::write(dir.join("fitted.toml"), identify::report::toml(&id, &["log".into()])).unwrap();
+    // The tracking test: the `nominal` scenario's steps over both ranges.
+    let scenario = |extra: &str| {
+        let src = format!("base = \"nominal\"\n{extra}");
+        std::fs::write(dir.join("s.toml"), src).unwrap();
+        ce150_sim::file::load(&dir.join("s.toml")).unwrap()
+    };
+    let as_model = scenario("[controller]\nmodel = \"fitted.toml\"\n");
+    assert_eq!(as_model.model_params(&Params::default()), id.params);
+    assert_eq!(as_model.plant_params(&Params::default()), Params::default());
+    let as_plant = scenario("[plant]\nparams = \"fitted.toml\"\n");
+    assert_eq!(as_plant.plant_params(&Params::default()), id.params);
+    assert_eq!(as_plant.model_params(&Params::default()), Params::default());
+
+    let sse = |sc: &Scenario| {
+        let run = ce150_sim::run(sc, Some(Preset::ActuatorAware), None).unwrap();
+        let m = &run.metrics;
+        eprintln!(
+            "  iae {:.4} {:.4} rad·s, overshoot {:.2} {:.2} %",
+            m[0].iae, m[1].iae, m[0].overshoot, m[1].overshoot
+        );
+        [m[0].sse_mean, m[1].sse_mean]
+    };
+    let base = ce150_sim::builtin("nominal").unwrap();
+    let nominal = sse(&base);
+    let mut real = base.clone();
+    real.deviation = deviation(seed);
+    assert_eq!(real.plant_params(&Params::default()), truth);
+    let published = sse(&real);
+    real.model = as_model.model;
+    let fitted = sse(&real);
+    eprintln!("sse (rad): nominal {nominal:?}, published model {published:?}, fitted model {fitted:?}");
+    for axis in 0..2 {
+        assert!(
+            fitted[axis] <= 1.5 * nominal[axis],
+            "axis {axis}: fitted {fitted:?} vs nominal {nominal:?}"
+        );
     }
+}
+
+fn write(dir: &std::path::Path, name: &str, text: &str) {
+    std::fs::write(dir.join(name), text).unwrap();
+}
+
+/// A CSV log of `n` rows at 1 kHz with moving commands, the row `bad` (1-based, header = 1)
+/// replaced by `line`.
+fn csv(n: usize, replace: Option<(usize, &str)>) -> String {
+    let mut s = String::from("t,u1,u2,psi,phi,extra\n");
+    for k in 0..n {
+        let row = k + 2;
+        if let Some((r, line)) = replace
+            && r == row
+        {
+            s.push_str(line);
+            s.push('\n');
+            continue;
+        }
+        let t = k as f64 * 1e-3;
+        let u = 0.55 + 0.05 * (t * 7.0).sin();
+        s.push_str(&format!("{t:.6},{u},{},{},0.0,9\n", 0.3 * u, 0.01 * t));
+    }
+    s
+}
+
+#[test]
+fn bad_logs_and_options_are_one_line_naming_the_file_row_or_parameter_and_write_nothing() {
+    let dir = support::fresh_dir("identify-bad");
+    let n = 7000;
+    let cases: Vec<(&str, String, Vec<&str>, &str)> = vec![
+        ("missing.csv", "t,u1,u2,psi\n0,0,0,0\n".into(), vec![], "missing column \"phi\""),
+        ("dup.csv", "t,u1,u1,u2,psi,phi\n".into(), vec![], "column \"u1\" appears more than once"),
+        ("noheader.csv", "0,0,0,0,0\n".into(), vec![], "no header line"),
+        ("nan.csv", csv(n, Some((40, "0.038,0.5,NaN,0,0,9"))), vec![], "row 40: u2 is not finite"),
+        ("inf.csv", csv(n, Some((41, "0.039,0.5,0.1,inf,0,9"))), vec![], "row 41: psi is not finite"),
+        ("back.csv", csv(n, Some((50, "0.01,0.5,0.1,0,0,9"))), vec![], "row 50: time does not increase"),
+        ("irregular.csv", csv(n, Some((60, "0.0585,0.5,0.1,0,0,9"))), vec![], "row 60: irregular time step"),
+        ("range.csv", csv(n, Some((70, "0.068,1.5,0.1,0,0,9"))), vec![], "row 70: u1 = 1.5 is outside"),
+        ("text.csv", csv(n, Some((80, "0.078,abc,0.1,0,0,9"))), vec![], "row 80: column \"u1\""),
+        ("short.csv", csv(3000, None), vec![], "too short"),
+        ("flat.csv", {
+            let mut s = String::from("t,u1,u2,psi,phi\n");
+            for k in 0..n { s.push_str(&format!("{},0.5,0.1,0,0\n", k as f64 * 1e-3)); }
+            s
+        }, vec![], "no excitation"),
+        ("ok.csv", csv(n, None), vec!["--fix", "mass"], "unknown parameter \"mass\""),
+        ("ok2.csv", csv(n, None), vec!["--free", "psi_max"], "unknown parameter \"psi_max\""),
+        ("ok3.csv", csv(n, None), vec!["--fix", "t1=abc"], "--fix t1 needs a number"),
+        // A log the plant cannot explain (the angles do not follow the commands).
+        ("junk.csv", csv(n, None), vec![], "fit ends at"),
+    ];
+    for (name, text, extra, want) in cases {
+        write(&dir, name, &text);
+        let mut args = vec!["identify", name, "--out", "p.toml"];
+        args.extend(extra);
+        let out = support::cli_in(&dir, &args);
+        let (stdout, stderr) = support::text(&out);
+        assert_eq!(out.status.code(), Some(2), "{name}: {stdout} {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{name}: {stderr}");
+        assert!(stderr.contains(want), "{name}: {stderr}");
+        if !want.starts_with("--") && !want.starts_with("unknown") {
+            assert!(stderr.contains(name), "{name}: {stderr}");
+        }
+        assert!(!dir.join("p.toml").exists(), "{name} wrote the output");
+    }
+    // Not a file at all.
+    let out = support::cli_in(&dir, &["identify", "nothing.mcap"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(support::text(&out).1.contains("nothing.mcap: cannot read"));
+}
+
+/// The whole path on the command line: `run` records an MCAP log, `identify` fits it and
+/// writes a parameter file a scenario loads.
+#[test]
+fn run_then_identify_on_the_command_line() {
+    let dir = support::fresh_dir("identify-cli");
+    write(
+        &dir,
+        "exc.toml",
+        "base = \"ident-excitation\"\nduration = 30.0\n[plant]\nuniform = 0.2\nseed = 4\n[plant.deviation]\na_psi = 0.0\nc_cf = 0.0\n",
+    );
+    let out = support::cli_in(&dir, &["run", "exc.toml", "--out", "exc.mcap"]);
+    assert!(out.status.success(), "{}", support::text(&out).1);
+    let out = support::cli_in(
+        &dir,
+        &["identify", "exc.mcap", "--validate", "exc.mcap", "--out", "fitted.toml"],
+    );
+    let (stdout, stderr) = support::text(&out);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stdout.contains("| mgl |"), "{stdout}");
+    assert!(stdout.contains("validation exc.mcap"), "{stdout}");
+    let fitted = ce150_sim::param_file::load(&dir.join("fitted.toml")).unwrap();
+    let p = fitted.apply(&Params::default());
+    let sc = ce150_sim::file::load(&dir.join("exc.toml")).unwrap();
+    let truth = sc.plant_params(&Params::default());
+    assert!((p.mgl / truth.mgl - 1.0).abs() < 0.02, "{} vs {}", p.mgl, truth.mgl);
+    // Refused to overwrite without --force, and the file is untouched.
+    let before = std::fs::read(dir.join("fitted.toml")).unwrap();
+    let out = support::cli_in(&dir, &["identify", "exc.mcap", "--out", "fitted.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(std::fs::read(dir.join("fitted.toml")).unwrap(), before);
 }

@@ -93,8 +93,9 @@ fn read_bounded(path: &Path, name: &str) -> Result<Vec<u8>, LogInputError> {
 pub fn read(path: &Path, u_max: f64) -> Result<IdLog, LogInputError> {
     let name = path.display().to_string();
     let bytes = read_bounded(path, &name)?;
-    let (t, u, y) = if bytes.starts_with(mcap::MAGIC) {
-        parse_mcap(&bytes, &name)?
+    let (t, u, y, rows) = if bytes.starts_with(mcap::MAGIC) {
+        let (t, u, y) = parse_mcap(&bytes, &name)?;
+        (t, u, y, None)
     } else {
         let text = std::str::from_utf8(&bytes).map_err(|e| {
             fail(
@@ -106,15 +107,22 @@ pub fn read(path: &Path, u_max: f64) -> Result<IdLog, LogInputError> {
                 ),
             )
         })?;
-        parse_csv(text, &name)?
+        let (t, u, y, rows) = parse_csv(text, &name)?;
+        (t, u, y, Some(rows))
     };
-    IdLog::new(&name, &t, u, y, u_max)
+    IdLog::checked(&name, &t, u, y, u_max, |k| {
+        rows.as_ref().map_or(k + 1, |r| r[k])
+    })
 }
 
 type Columns = (Vec<f64>, [Vec<f64>; 2], [Vec<f64>; 2]);
 
-/// Parses CSV text with a header naming at least [`CSV_COLUMNS`], each once.
-pub fn parse_csv(text: &str, name: &str) -> Result<Columns, LogInputError> {
+/// Parses CSV text with a header naming at least [`CSV_COLUMNS`], each once; also returns
+/// each sample's 1-based line in the file.
+pub fn parse_csv(
+    text: &str,
+    name: &str,
+) -> Result<(Vec<f64>, [Vec<f64>; 2], [Vec<f64>; 2], Vec<usize>), LogInputError> {
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
     let Some((_, header)) = lines.next() else {
         return Err(fail(name, None, "empty file"));
@@ -137,6 +145,7 @@ pub fn parse_csv(text: &str, name: &str) -> Result<Columns, LogInputError> {
         }
     }
     let mut t = Vec::new();
+    let mut rows = Vec::new();
     let mut u = [Vec::new(), Vec::new()];
     let mut y = [Vec::new(), Vec::new()];
     for (line_no, line) in lines {
@@ -160,12 +169,13 @@ pub fn parse_csv(text: &str, name: &str) -> Result<Columns, LogInputError> {
             })?;
         }
         t.push(v[0]);
+        rows.push(row);
         u[0].push(v[1]);
         u[1].push(v[2]);
         y[0].push(v[3]);
         y[1].push(v[4]);
     }
-    Ok((t, u, y))
+    Ok((t, u, y, rows))
 }
 
 /// Reads the commands (`/command`: `u1`, `u2`) and the measured angles (`/measurement`:
@@ -229,6 +239,18 @@ impl IdLog {
         y: [Vec<f64>; 2],
         u_max: f64,
     ) -> Result<Self, LogInputError> {
+        Self::checked(name, t, u, y, u_max, |k| k + 1)
+    }
+
+    /// [`IdLog::new`], errors naming sample `k` as row `row(k)`.
+    fn checked(
+        name: &str,
+        t: &[f64],
+        u: [Vec<f64>; 2],
+        y: [Vec<f64>; 2],
+        u_max: f64,
+        row: impl Fn(usize) -> usize,
+    ) -> Result<Self, LogInputError> {
         let n = t.len();
         let labels = ["u1", "u2", "psi", "phi"];
         for (col, label) in [&u[0], &u[1], &y[0], &y[1]].into_iter().zip(labels) {
@@ -241,18 +263,18 @@ impl IdLog {
         }
         for k in 0..n {
             if !t[k].is_finite() {
-                return Err(fail(name, Some(k + 1), "t is not finite"));
+                return Err(fail(name, Some(row(k)), "t is not finite"));
             }
             for (col, label) in [&u[0], &u[1], &y[0], &y[1]].into_iter().zip(labels) {
                 if !col[k].is_finite() {
-                    return Err(fail(name, Some(k + 1), format!("{label} is not finite")));
+                    return Err(fail(name, Some(row(k)), format!("{label} is not finite")));
                 }
             }
             for (i, label) in ["u1", "u2"].into_iter().enumerate() {
                 if u[i][k].abs() > u_max * (1.0 + 1e-9) {
                     return Err(fail(
                         name,
-                        Some(k + 1),
+                        Some(row(k)),
                         format!("{label} = {} is outside ±u_max = ±{u_max} MU", u[i][k]),
                     ));
                 }
@@ -265,12 +287,12 @@ impl IdLog {
         for k in 1..n {
             let step = t[k] - t[k - 1];
             if step <= 0.0 {
-                return Err(fail(name, Some(k + 1), "time does not increase"));
+                return Err(fail(name, Some(row(k)), "time does not increase"));
             }
             if (step - dt).abs() > TIME_TOLERANCE * dt {
                 return Err(fail(
                     name,
-                    Some(k + 1),
+                    Some(row(k)),
                     format!("irregular time step {step} s (the log's mean step is {dt} s)"),
                 ));
             }
