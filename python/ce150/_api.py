@@ -302,3 +302,137 @@ def read_mcap(path: Union[str, "os.PathLike[str]"]) -> McapLog:
         for t, cols in columns.items()
     }
     return McapLog(topics, metadata)
+
+
+#: A log for ``identify``: a path (CSV ``t,u1,u2,psi,phi`` or MCAP), a ``McapLog``, or a dict of
+#: 1-D float64 arrays ``t, u1, u2, psi, phi`` (s, MU, MU, rad, rad) with an optional ``name``.
+LogLike = Union[str, "os.PathLike[str]", McapLog, Dict[str, Any]]
+
+
+def _log(log: LogLike) -> Union[str, Dict[str, Any]]:
+    """A path as a string, a McapLog as its commands and measured angles, a dict as it is."""
+    if isinstance(log, McapLog):
+        a = log.arrays
+        missing = [k for k in ("t", "u1", "u2", "elevation_measured", "azimuth_measured")
+                   if k not in a]
+        if missing:
+            raise ValueError(f"McapLog has no {', '.join(missing)} (record /command and "
+                             f"/measurement)")
+        return {"t": a["t"], "u1": a["u1"].astype(np.float64), "u2": a["u2"].astype(np.float64),
+                "psi": a["elevation_measured"].astype(np.float64),
+                "phi": a["azimuth_measured"].astype(np.float64), "name": "McapLog"}
+    if isinstance(log, (str, os.PathLike)):
+        return os.fspath(log)
+    if isinstance(log, dict):
+        return log
+    raise TypeError(f"log: expected a path, a McapLog or a dict of arrays, got "
+                    f"{type(log).__name__}")
+
+
+@dataclass
+class IdentificationResult:
+    """What ``identify`` found: the fitted ``params``, per free parameter its ``stderr``,
+    95 % ``interval`` and whether the data ``determined`` it, the ``correlation`` matrix (rows
+    and columns in the order of ``free``), the NRMSE ``fit`` (elevation, azimuth) % per fitting
+    log and per ``validation`` log, and the ``warnings``. The numbers are the CLI's."""
+
+    native: _native.Identification
+    logs: List[Union[str, Dict[str, Any]]]
+    validation: Dict[str, Tuple[float, float]] = field(default_factory=dict)
+
+    @property
+    def params(self) -> _native.Params:
+        return self.native.params
+
+    @property
+    def free(self) -> List[str]:
+        return self.native.free
+
+    @property
+    def stderr(self) -> Dict[str, float]:
+        return dict(self.native.stderr)
+
+    @property
+    def interval(self) -> Dict[str, Tuple[float, float]]:
+        return dict(self.native.interval)
+
+    @property
+    def determined(self) -> Dict[str, bool]:
+        return dict(self.native.determined)
+
+    @property
+    def correlation(self) -> np.ndarray:
+        return self.native.correlation
+
+    @property
+    def fit(self) -> Dict[str, Tuple[float, float]]:
+        return dict(self.native.fit)
+
+    @property
+    def warnings(self) -> List[str]:
+        return self.native.warnings
+
+    def simulate(self, log: Optional[LogLike] = None) -> Dict[str, Any]:
+        """The fitted model on ``log`` (default: the first fitting log): ``fit`` (elevation,
+        azimuth) %, and ``t``, the measured and the simulated ``elevation``/``azimuth`` arrays
+        (simulated NaN in the warm-up), each segment started from its fitted state."""
+        raw = self.logs[0] if log is None else _log(log)
+        fit, elevation, azimuth = self.native.simulate(raw)
+        measured = _measured(raw)
+        return {"fit": fit, "elevation": elevation, "azimuth": azimuth, **measured}
+
+    def report(self) -> str:
+        """The report ``ce150-sim identify`` prints."""
+        return self.native.report(list(self.validation.items()))
+
+    def to_toml(self) -> str:
+        """The parameter file ``ce150-sim identify --out`` writes."""
+        names = [x if isinstance(x, str) else str(x.get("name", "arrays")) for x in self.logs]
+        return self.native.to_toml(names)
+
+
+def _measured(raw: Union[str, Dict[str, Any]]) -> Dict[str, np.ndarray]:
+    """``t`` and the measured angles of a log, for plotting against the simulation."""
+    if isinstance(raw, dict):
+        return {"t": np.asarray(raw["t"]), "elevation_measured": np.asarray(raw["psi"]),
+                "azimuth_measured": np.asarray(raw["phi"])}
+    with open(raw, "rb") as f:
+        is_mcap = f.read(8).startswith(b"\x89MCAP")
+    if is_mcap:
+        a = read_mcap(raw).arrays
+        return {"t": a["t"], "elevation_measured": a["elevation_measured"],
+                "azimuth_measured": a["azimuth_measured"]}
+    data = np.genfromtxt(raw, delimiter=",", names=True)
+    return {"t": data["t"], "elevation_measured": data["psi"],
+            "azimuth_measured": data["phi"]}
+
+
+def identify(
+    logs: Sequence[LogLike],
+    *,
+    fix: Union[Sequence[str], Dict[str, Optional[float]], None] = None,
+    free: Optional[Sequence[str]] = None,
+    validate: Optional[Sequence[LogLike]] = None,
+    segment: float = 1.0,
+    warmup: float = 5.0,
+    threads: int = 0,
+) -> IdentificationResult:
+    """Fits the plant's parameters to ``logs`` as ``ce150-sim identify`` does (see
+    docs/identification.md): ``fix`` names parameters to hold (a dict also gives values),
+    ``free`` adds parameters to fit, ``validate`` logs are scored with the fitted model. Bad
+    input raises ``ValueError`` with the CLI's message."""
+    if isinstance(logs, (str, os.PathLike, dict, McapLog)):
+        logs = [logs]
+    raw = [_log(x) for x in logs]
+    if isinstance(fix, dict):
+        fixes = [(k, None if v is None else float(v)) for k, v in fix.items()]
+    else:
+        fixes = [(k, None) for k in (fix or [])]
+    native = _native.identify(raw, fixes, list(free or []), segment, warmup, threads)
+    result = IdentificationResult(native, raw)
+    for i, v in enumerate(validate or []):
+        rv = _log(v)
+        fit, _, _ = native.simulate(rv)
+        name = rv if isinstance(rv, str) else str(rv.get("name", f"validation {i}"))
+        result.validation[name] = fit
+    return result

@@ -11,7 +11,7 @@ import numpy as np
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from ce150._api import SimulationResult, SweepResult
+    from ce150._api import IdentificationResult, LogLike, SimulationResult, SweepResult
 
 # The arrays drawn: per axis `{axis}`, `{axis}_reference`, `{axis}_disturbance` and
 # `{axis}_disturbance_estimate`, and `u1`, `u2`; the axis names are those of `metrics`.
@@ -120,5 +120,32 @@ def sweep_distribution(
         title
         or f"{result.scenario.name} ({result.preset}): {len(result.draws)} draws, "
         f"±{100 * result.uncertainty:.0f} %"
+    )
+    return fig
+
+
+def identification(
+    result: "IdentificationResult", log: "LogLike | None" = None, *, title: str = ""
+) -> "Figure":
+    """Per axis: the measured angle against the fitted model's simulation (each segment from
+    its fitted state) on ``log`` (default: the first fitting log), and the residual."""
+    sim = result.simulate(log)
+    fig, axs = _figure(2, 2, figsize=(12, 7), layout="constrained")
+    for row, (k, label) in enumerate(_AXES):
+        ax, ex = axs[row]
+        measured = sim[f"{k}_measured"]
+        ax.plot(sim["t"], np.degrees(measured), "k", lw=0.8, label="measured")
+        ax.plot(sim["t"], np.degrees(sim[k]), lw=0.8, label="fitted model")
+        ex.plot(sim["t"], np.degrees(measured - sim[k]), lw=0.6)
+        ax.set_ylabel(f"{label} [°]")
+        ex.set_ylabel(f"residual {label} [°]")
+        ax.grid(alpha=0.3)
+        ex.grid(alpha=0.3)
+    axs[0][0].legend(loc="upper right", fontsize="small")
+    for ax in axs[1]:
+        ax.set_xlabel("t [s]")
+    fit = sim["fit"]
+    fig.suptitle(
+        title or f"identification: fit {fit[0]:.2f} % (elevation), {fit[1]:.2f} % (azimuth)"
     )
     return fig

@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 mod arrays;
 mod control;
 mod errors;
+mod identify;
 mod params;
 mod plant;
 mod run;
@@ -17,6 +18,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::PyObserver>()?;
     m.add_class::<control::PyController>()?;
     m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<identify::PyIdentification>()?;
+    m.add_function(wrap_pyfunction!(identify::identify, m)?)?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(run::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(run::sweep_range, m)?)?;

@@ -295,3 +295,20 @@ fn run_then_identify_on_the_command_line() {
     assert_eq!(out.status.code(), Some(2));
     assert_eq!(std::fs::read(dir.join("fitted.toml")).unwrap(), before);
 }
+
+#[test]
+fn a_bad_parameter_file_is_one_line_naming_the_scenario_key_and_the_parameter() {
+    let dir = support::fresh_dir("identify-param-file");
+    write(&dir, "p.toml", "mgl = 0.04\nmass = 1.0\n");
+    write(&dir, "s.toml", "base = \"nominal\"\n[controller]\nmodel = \"p.toml\"\n");
+    let e = ce150_sim::file::load(&dir.join("s.toml")).unwrap_err().to_string();
+    assert!(e.contains("s.toml:3:9: `controller.model`"), "{e}");
+    assert!(e.contains("p.toml:2:1: unknown parameter \"mass\""), "{e}");
+    write(&dir, "p.toml", "t1 = -1.0\n");
+    write(&dir, "s.toml", "base = \"nominal\"\n[plant]\nparams = \"p.toml\"\n");
+    let e = ce150_sim::file::load(&dir.join("s.toml")).unwrap_err().to_string();
+    assert!(e.contains("p.toml:1:1: invalid parameters: `t1`"), "{e}");
+    write(&dir, "s.toml", "base = \"nominal\"\n[plant]\nparams = \"absent.toml\"\n");
+    let e = ce150_sim::file::load(&dir.join("s.toml")).unwrap_err().to_string();
+    assert!(e.contains("absent.toml: cannot read"), "{e}");
+}

@@ -115,14 +115,18 @@ pub fn read(path: &Path, u_max: f64) -> Result<IdLog, LogInputError> {
     })
 }
 
-type Columns = (Vec<f64>, [Vec<f64>; 2], [Vec<f64>; 2]);
+/// Time, commands (u₁, u₂) and angles (ψ, φ), as read.
+pub type Columns = (Vec<f64>, [Vec<f64>; 2], [Vec<f64>; 2]);
+
+/// [`Columns`] and each sample's 1-based line in a CSV file.
+pub type CsvColumns = (Vec<f64>, [Vec<f64>; 2], [Vec<f64>; 2], Vec<usize>);
 
 /// Parses CSV text with a header naming at least [`CSV_COLUMNS`], each once; also returns
 /// each sample's 1-based line in the file.
 pub fn parse_csv(
     text: &str,
     name: &str,
-) -> Result<(Vec<f64>, [Vec<f64>; 2], [Vec<f64>; 2], Vec<usize>), LogInputError> {
+) -> Result<CsvColumns, LogInputError> {
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
     let Some((_, header)) = lines.next() else {
         return Err(fail(name, None, "empty file"));

@@ -308,7 +308,7 @@ pub fn identify(logs: &[IdLog], cfg: &IdentifyConfig) -> Result<Identification, 
     let fits = stats::fit_percent(logs, &problem.segments, &sol.predicted);
     for (l, f) in logs.iter().zip(&fits) {
         for (c, &v) in f.iter().enumerate() {
-            if !(v >= MIN_FIT) {
+            if v.is_nan() || v < MIN_FIT {
                 return Err(IdentifyError::PoorFit {
                     log: l.name.clone(),
                     channel: stats::FIT_CHANNELS[c],

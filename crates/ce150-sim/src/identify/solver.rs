@@ -109,7 +109,16 @@ struct Point {
     motor: Vec<Vec<MotorState>>,
     /// Per free parameter: its plant, the step taken (signed) and, if it moves the lags, the
     /// motor states.
-    perturbed: Vec<(Plant<f64>, f64, Option<Vec<Vec<MotorState>>>)>,
+    perturbed: Vec<Perturbed>,
+}
+
+/// A free parameter moved by one finite-difference step.
+struct Perturbed {
+    plant: Plant<f64>,
+    /// The step, signed (backwards at a bound).
+    step: f64,
+    /// The motor states per log, if the parameter is a lag's.
+    motor: Option<Vec<Vec<MotorState>>>,
 }
 
 const LAG_FIELDS: [&str; 3] = ["t1", "t2", "t_p"];
@@ -144,7 +153,11 @@ impl Problem<'_> {
                 let m = LAG_FIELDS
                     .contains(&Params::FIELDS[i].name)
                     .then(|| self.motors(pl.params()));
-                perturbed.push((pl, h, m));
+                perturbed.push(Perturbed {
+                    plant: pl,
+                    step: h,
+                    motor: m,
+                });
             }
         }
         Some(Point {
@@ -188,9 +201,10 @@ impl Problem<'_> {
             let r: Vec<f64> = y.iter().zip(&base).map(|(a, b)| a - b).collect();
             let mut cols: Vec<Vec<f64>> = Vec::with_capacity(g + SEGMENT_STATES);
             let mut buf = vec![0.0; n];
-            for (pl, h, m) in &pt.perturbed {
-                let m0j = m.as_ref().map_or(m0, |m| Self::motor0(m, seg));
-                segments::simulate(pl, log, seg, &x0[s], &m0j, &mut buf);
+            for pj in &pt.perturbed {
+                let m0j = pj.motor.as_ref().map_or(m0, |m| Self::motor0(m, seg));
+                segments::simulate(&pj.plant, log, seg, &x0[s], &m0j, &mut buf);
+                let h = pj.step;
                 cols.push(buf.iter().zip(&base).map(|(a, b)| (a - b) / h).collect());
             }
             for i in 0..SEGMENT_STATES {
