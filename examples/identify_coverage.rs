@@ -3,7 +3,7 @@
 //! noise), fitted from the published parameters and validated on the `nominal` scenario's steps
 //! under the same sensor. Prints one row per seed and the totals.
 //!
-//!     cargo run --release --example identify_coverage [SEEDS]
+//!     cargo run --release --example identify_coverage [SEEDS [FIRST]]
 
 use ce150_core::Params;
 use ce150_sim::identify::{self, IdLog, IdentifyConfig};
@@ -32,6 +32,10 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(20);
+    let first: u64 = std::env::args()
+        .nth(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1);
     let excitation = ce150_sim::builtin("ident-excitation").unwrap();
     let mut validation = ce150_sim::builtin("nominal").unwrap();
     validation.sensor = excitation.sensor;
@@ -39,7 +43,7 @@ fn main() {
     let mut worst_fit = f64::INFINITY;
     println!("| seed | determined | within 2 % (5 % t_z, t_p) | truth in 95 % interval | worst error of a determined one | validation fit (elevation, azimuth) | time |");
     println!("| ---: | ---: | ---: | ---: | --- | --- | ---: |");
-    for seed in 1..=seeds {
+    for seed in first..first + seeds {
         let (log, truth) = log_of(excitation.clone(), seed, 1000 + seed);
         let (val, _) = log_of(validation.clone(), seed, 2000 + seed);
         let t = std::time::Instant::now();

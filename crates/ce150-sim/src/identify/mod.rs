@@ -43,6 +43,9 @@ pub const DEFAULT_SEGMENT: f64 = 1.0;
 /// which the log does not record.
 pub const DEFAULT_WARMUP: f64 = 5.0;
 
+/// The first fit's segments are this many times shorter than the final ones.
+pub const CONTINUATION: usize = 5;
+
 /// A fit below this NRMSE fit (%) on any channel of a fitting log is refused.
 pub const MIN_FIT: f64 = 50.0;
 
@@ -288,13 +291,34 @@ pub fn identify(logs: &[IdLog], cfg: &IdentifyConfig) -> Result<Identification, 
             if v > 0.0 { v } else { 1e-3 }
         })
         .collect();
+    // Continuation in the segment length: from a poor start (a thrust 30 % off the gravity
+    // torque accelerates the body by 2.6 rad/s² at hover) a 1 s segment simulates into a stop
+    // and the fit into a far basin; over 0.2 s segments the same error moves the body by
+    // 0.05 rad, so a first fit on those brings the parameters close enough for the long ones.
+    let short = samples / CONTINUATION;
+    let mut base = start;
+    if short >= 20 {
+        let first = solver::Problem {
+            logs,
+            segments: segments::cut(logs, warmup, short),
+            base,
+            free: free.clone(),
+            scale: scale.clone(),
+            threads: threads(cfg),
+            tolerance: 1e-5,
+        };
+        if let Ok(sol) = first.solve() {
+            base = sol.params;
+        }
+    }
     let problem = solver::Problem {
         logs,
         segments: segments::cut(logs, warmup, samples),
-        base: start,
+        base,
         free: free.clone(),
         scale: scale.clone(),
         threads: threads(cfg),
+        tolerance: solver::TOLERANCE,
     };
     let sol = problem.solve().map_err(|e| match e {
         solver::SolveError::Start(f) => IdentifyError::Invalid(f),
@@ -375,6 +399,7 @@ pub fn simulate_log(
         free: Vec::new(),
         scale: Vec::new(),
         threads: threads(cfg),
+        tolerance: solver::TOLERANCE,
     };
     let sol = problem.solve().map_err(|_| IdentifyError::Diverged)?;
     let fit = stats::fit_percent(logs, &problem.segments, &sol.predicted)[0];

@@ -16,6 +16,9 @@ pub const MAX_ITERATIONS: usize = 100;
 /// Relative decrease of the cost below which an accepted step ends the iteration.
 pub const TOLERANCE: f64 = 1e-9;
 
+/// Largest change of a parameter in one step, as a fraction of its scale (its start value).
+pub const MAX_PARAMETER_STEP: f64 = 0.2;
+
 /// Finite-difference step in the scaled unknowns (parameters relative to their scale, initial
 /// states in rad and rad/s).
 const FD_STEP: f64 = 1e-6;
@@ -35,6 +38,9 @@ pub struct Problem<'a> {
     pub scale: Vec<f64>,
     /// Worker threads.
     pub threads: usize,
+    /// Relative decrease of the cost below which an undamped step ends the iteration
+    /// ([`TOLERANCE`] for the final fit).
+    pub tolerance: f64,
 }
 
 /// Why the fit stopped without a result.
@@ -274,7 +280,21 @@ impl Problem<'_> {
                 }
                 continue;
             };
-            let cand: Vec<f64> = delta.iter().zip(dg.iter()).map(|(a, b)| a + b).collect();
+            // A trust region on the parameters: no step moves one by more than
+            // MAX_PARAMETER_STEP of its scale (the segments' states follow the same factor),
+            // so an early step from a poor start cannot throw the fit into a far basin.
+            let big = dg.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let shrink = if big > MAX_PARAMETER_STEP {
+                MAX_PARAMETER_STEP / big
+            } else {
+                1.0
+            };
+            let dx: Vec<Vector4<f64>> = dx.iter().map(|d| d * shrink).collect();
+            let cand: Vec<f64> = delta
+                .iter()
+                .zip(dg.iter())
+                .map(|(a, b)| a + b * shrink)
+                .collect();
             let cand_x: Vec<[f64; SEGMENT_STATES]> = x0
                 .iter()
                 .zip(&dx)
@@ -284,7 +304,7 @@ impl Problem<'_> {
                 Some(c) if c < ssr => {
                     // Small decrease at small damping: a Gauss–Newton step that no longer
                     // helps. (A small decrease under heavy damping is only a short step.)
-                    let done = ssr - c <= TOLERANCE * ssr && lambda <= 1e-2;
+                    let done = ssr - c <= self.tolerance * ssr && lambda <= 1e-2;
                     if std::env::var_os("CE150_IDENTIFY_TRACE").is_some() {
                         eprintln!("iteration {iterations}: cost {c:.6e}, lambda {lambda:.1e}");
                     }
