@@ -27,8 +27,8 @@ fn identify_minute(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("13 parameters, 60 s at 1 kHz", |b| {
         b.iter(|| {
-            let id = identify::identify(std::slice::from_ref(&log), &IdentifyConfig::default())
-                .unwrap();
+            let id =
+                identify::identify(std::slice::from_ref(&log), &IdentifyConfig::default()).unwrap();
             assert_eq!(id.estimates.len(), 13);
             id
         })

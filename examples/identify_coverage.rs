@@ -41,15 +41,19 @@ fn main() {
     validation.sensor = excitation.sensor;
     let (mut inside, mut total, mut determined, mut within) = (0, 0, 0, 0);
     let mut worst_fit = f64::INFINITY;
-    println!("| seed | determined | within 2 % (5 % t_z, t_p) | truth in 95 % interval | worst error of a determined one | validation fit (elevation, azimuth) | time |");
+    println!(
+        "| seed | determined | within 2 % (5 % t_z, t_p) | truth in 95 % interval | worst error of a determined one | validation fit (elevation, azimuth) | time |"
+    );
     println!("| ---: | ---: | ---: | ---: | --- | --- | ---: |");
     for seed in first..first + seeds {
         let (log, truth) = log_of(excitation.clone(), seed, 1000 + seed);
         let (val, _) = log_of(validation.clone(), seed, 2000 + seed);
         let t = std::time::Instant::now();
-        let id = identify::identify(std::slice::from_ref(&log), &IdentifyConfig::default()).unwrap();
+        let id =
+            identify::identify(std::slice::from_ref(&log), &IdentifyConfig::default()).unwrap();
         let time = t.elapsed().as_secs_f64();
-        let (fit, _) = identify::simulate_log(&id.params, &val, &IdentifyConfig::default()).unwrap();
+        let (fit, _) =
+            identify::simulate_log(&id.params, &val, &IdentifyConfig::default()).unwrap();
         worst_fit = worst_fit.min(fit[0]).min(fit[1]);
         let (mut d, mut w, mut ins) = (0, 0, 0);
         let mut worst = (0.0f64, "");
@@ -59,7 +63,11 @@ fn main() {
             ins += usize::from(e.interval.0 <= want && want <= e.interval.1);
             if e.determined {
                 d += 1;
-                let bound = if matches!(e.name, "t_z" | "t_p") { 0.05 } else { 0.02 };
+                let bound = if matches!(e.name, "t_z" | "t_p") {
+                    0.05
+                } else {
+                    0.02
+                };
                 w += usize::from(rel.abs() <= bound);
                 if rel.abs() > worst.0.abs() {
                     worst = (rel, e.name);

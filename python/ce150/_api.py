@@ -313,20 +313,28 @@ def _log(log: LogLike) -> Union[str, Dict[str, Any]]:
     """A path as a string, a McapLog as its commands and measured angles, a dict as it is."""
     if isinstance(log, McapLog):
         a = log.arrays
-        missing = [k for k in ("t", "u1", "u2", "elevation_measured", "azimuth_measured")
-                   if k not in a]
+        missing = [
+            k for k in ("t", "u1", "u2", "elevation_measured", "azimuth_measured") if k not in a
+        ]
         if missing:
-            raise ValueError(f"McapLog has no {', '.join(missing)} (record /command and "
-                             f"/measurement)")
-        return {"t": a["t"], "u1": a["u1"].astype(np.float64), "u2": a["u2"].astype(np.float64),
-                "psi": a["elevation_measured"].astype(np.float64),
-                "phi": a["azimuth_measured"].astype(np.float64), "name": "McapLog"}
+            raise ValueError(
+                f"McapLog has no {', '.join(missing)} (record /command and /measurement)"
+            )
+        return {
+            "t": a["t"],
+            "u1": a["u1"].astype(np.float64),
+            "u2": a["u2"].astype(np.float64),
+            "psi": a["elevation_measured"].astype(np.float64),
+            "phi": a["azimuth_measured"].astype(np.float64),
+            "name": "McapLog",
+        }
     if isinstance(log, (str, os.PathLike)):
         return os.fspath(log)
     if isinstance(log, dict):
         return log
-    raise TypeError(f"log: expected a path, a McapLog or a dict of arrays, got "
-                    f"{type(log).__name__}")
+    raise TypeError(
+        f"log: expected a path, a McapLog or a dict of arrays, got {type(log).__name__}"
+    )
 
 
 @dataclass
@@ -394,17 +402,22 @@ class IdentificationResult:
 def _measured(raw: Union[str, Dict[str, Any]]) -> Dict[str, np.ndarray]:
     """``t`` and the measured angles of a log, for plotting against the simulation."""
     if isinstance(raw, dict):
-        return {"t": np.asarray(raw["t"]), "elevation_measured": np.asarray(raw["psi"]),
-                "azimuth_measured": np.asarray(raw["phi"])}
+        return {
+            "t": np.asarray(raw["t"]),
+            "elevation_measured": np.asarray(raw["psi"]),
+            "azimuth_measured": np.asarray(raw["phi"]),
+        }
     with open(raw, "rb") as f:
         is_mcap = f.read(8).startswith(b"\x89MCAP")
     if is_mcap:
         a = read_mcap(raw).arrays
-        return {"t": a["t"], "elevation_measured": a["elevation_measured"],
-                "azimuth_measured": a["azimuth_measured"]}
+        return {
+            "t": a["t"],
+            "elevation_measured": a["elevation_measured"],
+            "azimuth_measured": a["azimuth_measured"],
+        }
     data = np.genfromtxt(raw, delimiter=",", names=True)
-    return {"t": data["t"], "elevation_measured": data["psi"],
-            "azimuth_measured": data["phi"]}
+    return {"t": data["t"], "elevation_measured": data["psi"], "azimuth_measured": data["phi"]}
 
 
 def identify(

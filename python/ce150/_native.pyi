@@ -1,7 +1,7 @@
 """Type stubs of the native module (checked against it by mypy's stubtest)."""
 
 import os
-from typing import Any, Dict, List, Optional, Tuple, Union, final
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -232,10 +232,10 @@ class Identification:
     ) -> Tuple[Tuple[float, float], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 
 def identify(
-    logs: List[Union[_Path, Dict[str, Any]]],
+    logs: Sequence[Union[_Path, Dict[str, Any]]],
     fix: List[Tuple[str, Optional[float]]] = ...,
     free: List[str] = ...,
-    segment: float = 1.0,
-    warmup: float = 5.0,
+    segment: float = ...,
+    warmup: float = ...,
     threads: int = 0,
 ) -> Identification: ...

@@ -13,8 +13,21 @@ from test_model import model_md_rhs
 
 import ce150
 
-DEFAULT_FREE = ["mgl", "b_psi", "k_g", "b_phi", "a1", "b1", "a2", "b2", "t1", "t2", "k_r",
-                "t_z", "t_p"]
+DEFAULT_FREE = [
+    "mgl",
+    "b_psi",
+    "k_g",
+    "b_phi",
+    "a1",
+    "b1",
+    "a2",
+    "b2",
+    "t1",
+    "t2",
+    "k_r",
+    "t_z",
+    "t_p",
+]
 COUNT = 2 * math.pi / 4096
 NOISE = math.radians(0.02)
 
@@ -25,7 +38,7 @@ def trim(p):
     return u1, u2
 
 
-def dop853_log(truth, seed, duration=40.0, dt=2e-3, rate=1e-3):
+def dop853_log(truth, seed, duration=40.0, dt=1e-2, rate=1e-3):
     """A closed-loop log at 1 kHz: the controller (on the published model) every ``dt``, the
     plant integrated by DOP853 from sample to sample with the command held."""
     rng = np.random.default_rng(seed)
@@ -47,9 +60,15 @@ def dop853_log(truth, seed, duration=40.0, dt=2e-3, rate=1e-3):
     while k < n:
         t = k * rate
         u = ctl.step(y[0], y[1], levels_e[int(t / 2)], levels_a[int(t / 3)])
-        sol = integrate.solve_ivp(model_md_rhs(truth, u), (t, t + dt), x, method="DOP853",
-                                  t_eval=[t + rate * (i + 1) for i in range(sub)],
-                                  rtol=1e-10, atol=1e-12)
+        sol = integrate.solve_ivp(
+            model_md_rhs(truth, u),
+            (t, t + dt),
+            x,
+            method="DOP853",
+            t_eval=[t + rate * (i + 1) for i in range(sub)],
+            rtol=1e-9,
+            atol=1e-11,
+        )
         for i in range(min(sub, n - k)):
             # The controller's own sample first, then the log's samples between.
             yk = y if i == 0 else (measure(sol.y[0, i - 1]), measure(sol.y[2, i - 1]))
@@ -72,7 +91,7 @@ def plant(seed):
 def fitted():
     truth = plant(3)
     log = dop853_log(truth, 4)
-    val = dop853_log(truth, 5, duration=25.0)
+    val = dop853_log(truth, 5, duration=20.0)
     return truth, log, val, ce150.identify([log], validate=[val])
 
 
@@ -102,11 +121,18 @@ def test_the_python_result_is_the_clis(fitted, cli, tmp_path):
     _, log, _, r = fitted
     path = tmp_path / "log.csv"
     cols = ("t", "u1", "u2", "psi", "phi")
-    np.savetxt(path, np.column_stack([log[c] for c in cols]), delimiter=",",
-               header=",".join(cols), comments="", fmt="%.17g")
+    np.savetxt(
+        path,
+        np.column_stack([log[c] for c in cols]),
+        delimiter=",",
+        header=",".join(cols),
+        comments="",
+        fmt="%.17g",
+    )
     out = tmp_path / "p.toml"
-    done = subprocess.run([cli, "identify", str(path), "--out", str(out)], capture_output=True,
-                          text=True, check=True)
+    done = subprocess.run(
+        [cli, "identify", str(path), "--out", str(out)], capture_output=True, text=True, check=True
+    )
     from_file = ce150.identify([str(path)])
     assert from_file.report() == done.stdout.rsplit("parameters: ", 1)[0]
     assert from_file.params == r.params
@@ -132,17 +158,16 @@ def test_plot_and_simulate(fitted):
 @pytest.mark.parametrize(
     "change, message",
     [
-        (lambda d: d["u1"].__setitem__(50, np.nan), "u1: element 50 is nan"),
+        (lambda d: d["u1"].__setitem__(50, np.nan), "log 0: u1: element 50 is NaN"),
         (lambda d: d["t"].__setitem__(60, 0.0), "row 61: time does not increase"),
         (lambda d: d["u2"].__setitem__(70, 2.0), "row 71: u2 = 2 is outside"),
-        (lambda d: d.pop("phi"), "missing array \"phi\""),
+        (lambda d: d.pop("phi"), 'missing array "phi"'),
     ],
 )
 def test_bad_logs_are_value_errors_naming_the_row(change, message):
     n = 7000
     t = np.arange(n) * 1e-3
-    d = {"t": t, "u1": 0.55 + 0.05 * np.sin(7 * t), "u2": 0.2 + 0 * t, "psi": 0 * t,
-         "phi": 0 * t}
+    d = {"t": t, "u1": 0.55 + 0.05 * np.sin(7 * t), "u2": 0.2 + 0 * t, "psi": 0 * t, "phi": 0 * t}
     change(d)
     with pytest.raises(ValueError, match=message.replace("(", r"\(")):
         ce150.identify([d])

@@ -25,7 +25,10 @@ fn log_from(obj: &Bound<'_, PyAny>, index: usize, u_max: f64) -> PyResult<IdLog>
         let mut cols: Vec<Vec<f64>> = Vec::with_capacity(5);
         for c in COLUMNS {
             let v = d.get_item(c)?.ok_or_else(|| {
-                errors::value(format!("{name}: missing array {c:?} (a log needs {})", COLUMNS.join(", ")))
+                errors::value(format!(
+                    "{name}: missing array {c:?} (a log needs {})",
+                    COLUMNS.join(", ")
+                ))
             })?;
             let (_, values) =
                 arrays::float64(&v, &format!("{name}: {c}"), "(n,)", |s| s.len() == 1)?;
@@ -76,19 +79,31 @@ impl PyIdentification {
     /// Standard error of each free parameter, in its unit.
     #[getter]
     fn stderr(&self) -> Vec<(&'static str, f64)> {
-        self.id.estimates.iter().map(|e| (e.name, e.stderr)).collect()
+        self.id
+            .estimates
+            .iter()
+            .map(|e| (e.name, e.stderr))
+            .collect()
     }
 
     /// 95 % interval of each free parameter.
     #[getter]
     fn interval(&self) -> Vec<(&'static str, (f64, f64))> {
-        self.id.estimates.iter().map(|e| (e.name, e.interval)).collect()
+        self.id
+            .estimates
+            .iter()
+            .map(|e| (e.name, e.interval))
+            .collect()
     }
 
     /// Whether the data determine each free parameter.
     #[getter]
     fn determined(&self) -> Vec<(&'static str, bool)> {
-        self.id.estimates.iter().map(|e| (e.name, e.determined)).collect()
+        self.id
+            .estimates
+            .iter()
+            .map(|e| (e.name, e.determined))
+            .collect()
     }
 
     /// Correlation matrix of the free parameters.
@@ -133,7 +148,10 @@ impl PyIdentification {
     /// azimuth))`.
     #[pyo3(signature = (validation = Vec::new()))]
     fn report(&self, validation: Vec<(String, (f64, f64))>) -> String {
-        let v: Vec<(String, [f64; 2])> = validation.into_iter().map(|(n, f)| (n, [f.0, f.1])).collect();
+        let v: Vec<(String, [f64; 2])> = validation
+            .into_iter()
+            .map(|(n, f)| (n, [f.0, f.1]))
+            .collect();
         id_::report::text(&self.id, &v)
     }
 
@@ -149,7 +167,11 @@ impl PyIdentification {
         &self,
         py: Python<'py>,
         log: &Bound<'py, PyAny>,
-    ) -> PyResult<((f64, f64), Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    ) -> PyResult<(
+        (f64, f64),
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+    )> {
         let l = log_from(log, 0, self.id.params.u_max)?;
         let params = self.id.params;
         let cfg = self.cfg.clone();

@@ -29,8 +29,8 @@ pub const EXCITATION_ELEVATION: [f64; 30] = [
 
 /// Azimuth levels of `ident-excitation`, deg, one every 3 s.
 pub const EXCITATION_AZIMUTH: [f64; 20] = [
-    0.0, 40.0, -30.0, 80.0, 10.0, -60.0, 60.0, -20.0, 100.0, 30.0, -80.0, 20.0, -40.0, 70.0,
-    -10.0, 50.0, -90.0, 0.0, 45.0, -45.0,
+    0.0, 40.0, -30.0, 80.0, 10.0, -60.0, 60.0, -20.0, 100.0, 30.0, -80.0, 20.0, -40.0, 70.0, -10.0,
+    50.0, -90.0, 0.0, 45.0, -45.0,
 ];
 
 /// Elevations of the static holds of `ident-statics`, deg, 8 s each.
@@ -177,10 +177,7 @@ pub fn builtin(name: &str) -> Option<Scenario> {
             )
         },
         "ident-statics" => Scenario {
-            reference: [
-                every(8.0, &STATIC_ELEVATIONS),
-                Program::constant(0.0),
-            ],
+            reference: [every(8.0, &STATIC_ELEVATIONS), Program::constant(0.0)],
             sensor: rig_sensor(6),
             ..base(
                 "ident-statics",

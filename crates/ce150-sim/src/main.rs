@@ -636,7 +636,10 @@ fn cmd_identify(args: &[String]) -> Result<(), Failure> {
     }
     // Checked before the work: the selection, and that the output may be written.
     identify::selection(&cfg).map_err(|e| Usage(e.to_string()))?;
-    let target = out.as_ref().map(|o| open_output(Path::new(o), force)).transpose()?;
+    let target = out
+        .as_ref()
+        .map(|o| open_output(Path::new(o), force))
+        .transpose()?;
     let u_max = cfg.start.u_max;
     let read = |names: &[String]| -> Result<Vec<identify::IdLog>, Failure> {
         names
@@ -649,7 +652,8 @@ fn cmd_identify(args: &[String]) -> Result<(), Failure> {
     let id = identify::identify(&fit_logs, &cfg).map_err(|e| Usage(e.to_string()))?;
     let mut val = Vec::new();
     for l in &val_logs {
-        let (fit, _) = identify::simulate_log(&id.params, l, &cfg).map_err(|e| Usage(e.to_string()))?;
+        let (fit, _) =
+            identify::simulate_log(&id.params, l, &cfg).map_err(|e| Usage(e.to_string()))?;
         val.push((l.name.clone(), fit));
     }
     let mut text = identify::report::text(&id, &val);

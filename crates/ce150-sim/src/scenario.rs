@@ -3,10 +3,10 @@
 //! others are read from TOML ([`crate::file`]); both end up as this one type.
 
 use ce150_core::{Params, Preset};
-use crate::param_file::ParamSet;
 use serde::{Deserialize, Serialize};
 
 use crate::gains::Gains;
+use crate::param_file::ParamSet;
 use crate::rng::Rng;
 
 /// Where the run starts.

@@ -68,14 +68,26 @@ fn a_minute_of_closed_loop_log_gives_every_determined_parameter_within_two_perce
     let sensor = ((2.0 * std::f64::consts::PI / 4096.0).powi(2) / 12.0
         + (0.02 * ce150_core::DEG).powi(2))
     .sqrt();
-    assert!((id.sigma / sensor - 1.0).abs() < 0.05, "σ {} vs {sensor}", id.sigma);
+    assert!(
+        (id.sigma / sensor - 1.0).abs() < 0.05,
+        "σ {} vs {sensor}",
+        id.sigma
+    );
     let mut determined = 0;
     for (name, rel, _) in errors(&id, &truth) {
         let e = id.estimates.iter().find(|e| e.name == name).unwrap();
-        let bound = if matches!(name, "t_z" | "t_p") { 0.05 } else { 0.02 };
+        let bound = if matches!(name, "t_z" | "t_p") {
+            0.05
+        } else {
+            0.02
+        };
         if e.determined {
             determined += 1;
-            assert!(rel.abs() <= bound, "{name}: {:+.3} %\n{report}", 100.0 * rel);
+            assert!(
+                rel.abs() <= bound,
+                "{name}: {:+.3} %\n{report}",
+                100.0 * rel
+            );
         } else {
             assert!(
                 id.warnings.iter().any(|w| w.starts_with(name)),
@@ -96,7 +108,10 @@ fn a_minute_of_closed_loop_log_gives_every_determined_parameter_within_two_perce
     let (fit, sim) = identify::simulate_log(&id.params, &val, &IdentifyConfig::default()).unwrap();
     assert!(fit[0] >= 98.0 && fit[1] >= 98.0, "validation {fit:?}");
     assert_eq!(sim[0].len(), val.len());
-    assert!(sim[0][..5000].iter().all(|v| v.is_nan()), "warm-up is not simulated");
+    assert!(
+        sim[0][..5000].iter().all(|v| v.is_nan()),
+        "warm-up is not simulated"
+    );
 }
 
 /// The 95 % intervals hold the truth for most parameters over several plants and noises (the
@@ -129,7 +144,10 @@ fn the_scale_is_fixed_by_a_psi_and_freeing_every_torque_is_refused() {
         free: vec!["a_psi".into(), "c_cf".into()],
         ..IdentifyConfig::default()
     };
-    assert_eq!(identify::selection(&cfg).unwrap_err(), IdentifyError::NoScale);
+    assert_eq!(
+        identify::selection(&cfg).unwrap_err(),
+        IdentifyError::NoScale
+    );
     let cfg = IdentifyConfig {
         fix: vec![("mgl".into(), Some(0.04)), ("t_z".into(), None)],
         ..IdentifyConfig::default()
@@ -154,7 +172,11 @@ fn the_controller_built_on_the_fitted_model_tracks_the_real_plant() {
     let (log, truth) = log_of(&builtin("ident-excitation", 60.0), seed, 5);
     let id = identify::identify(std::slice::from_ref(&log), &IdentifyConfig::default()).unwrap();
     let dir = support::fresh_dir("identify-model");
-    std::fs::write(dir.join("fitted.toml"), identify::report::toml(&id, &["log".into()])).unwrap();
+    std::fs::write(
+        dir.join("fitted.toml"),
+        identify::report::toml(&id, &["log".into()]),
+    )
+    .unwrap();
     // The tracking test: the `nominal` scenario's steps over both ranges.
     let scenario = |extra: &str| {
         let src = format!("base = \"nominal\"\n{extra}");
@@ -185,7 +207,9 @@ fn the_controller_built_on_the_fitted_model_tracks_the_real_plant() {
     let published = sse(&real);
     real.model = as_model.model;
     let fitted = sse(&real);
-    eprintln!("sse (rad): nominal {nominal:?}, published model {published:?}, fitted model {fitted:?}");
+    eprintln!(
+        "sse (rad): nominal {nominal:?}, published model {published:?}, fitted model {fitted:?}"
+    );
     for axis in 0..2 {
         assert!(
             fitted[axis] <= 1.5 * nominal[axis],
@@ -223,24 +247,91 @@ fn bad_logs_and_options_are_one_line_naming_the_file_row_or_parameter_and_write_
     let dir = support::fresh_dir("identify-bad");
     let n = 7000;
     let cases: Vec<(&str, String, Vec<&str>, &str)> = vec![
-        ("missing.csv", "t,u1,u2,psi\n0,0,0,0\n".into(), vec![], "missing column \"phi\""),
-        ("dup.csv", "t,u1,u1,u2,psi,phi\n".into(), vec![], "column \"u1\" appears more than once"),
-        ("noheader.csv", "0,0,0,0,0\n".into(), vec![], "no header line"),
-        ("nan.csv", csv(n, Some((40, "0.038,0.5,NaN,0,0,9"))), vec![], "row 40: u2 is not finite"),
-        ("inf.csv", csv(n, Some((41, "0.039,0.5,0.1,inf,0,9"))), vec![], "row 41: psi is not finite"),
-        ("back.csv", csv(n, Some((50, "0.01,0.5,0.1,0,0,9"))), vec![], "row 50: time does not increase"),
-        ("irregular.csv", csv(n, Some((60, "0.0585,0.5,0.1,0,0,9"))), vec![], "row 60: irregular time step"),
-        ("range.csv", csv(n, Some((70, "0.068,1.5,0.1,0,0,9"))), vec![], "row 70: u1 = 1.5 is outside"),
-        ("text.csv", csv(n, Some((80, "0.078,abc,0.1,0,0,9"))), vec![], "row 80: column \"u1\""),
+        (
+            "missing.csv",
+            "t,u1,u2,psi\n0,0,0,0\n".into(),
+            vec![],
+            "missing column \"phi\"",
+        ),
+        (
+            "dup.csv",
+            "t,u1,u1,u2,psi,phi\n".into(),
+            vec![],
+            "column \"u1\" appears more than once",
+        ),
+        (
+            "noheader.csv",
+            "0,0,0,0,0\n".into(),
+            vec![],
+            "no header line",
+        ),
+        (
+            "nan.csv",
+            csv(n, Some((40, "0.038,0.5,NaN,0,0,9"))),
+            vec![],
+            "row 40: u2 is not finite",
+        ),
+        (
+            "inf.csv",
+            csv(n, Some((41, "0.039,0.5,0.1,inf,0,9"))),
+            vec![],
+            "row 41: psi is not finite",
+        ),
+        (
+            "back.csv",
+            csv(n, Some((50, "0.01,0.5,0.1,0,0,9"))),
+            vec![],
+            "row 50: time does not increase",
+        ),
+        (
+            "irregular.csv",
+            csv(n, Some((60, "0.0585,0.5,0.1,0,0,9"))),
+            vec![],
+            "row 60: irregular time step",
+        ),
+        (
+            "range.csv",
+            csv(n, Some((70, "0.068,1.5,0.1,0,0,9"))),
+            vec![],
+            "row 70: u1 = 1.5 is outside",
+        ),
+        (
+            "text.csv",
+            csv(n, Some((80, "0.078,abc,0.1,0,0,9"))),
+            vec![],
+            "row 80: column \"u1\"",
+        ),
         ("short.csv", csv(3000, None), vec![], "too short"),
-        ("flat.csv", {
-            let mut s = String::from("t,u1,u2,psi,phi\n");
-            for k in 0..n { s.push_str(&format!("{},0.5,0.1,0,0\n", k as f64 * 1e-3)); }
-            s
-        }, vec![], "no excitation"),
-        ("ok.csv", csv(n, None), vec!["--fix", "mass"], "unknown parameter \"mass\""),
-        ("ok2.csv", csv(n, None), vec!["--free", "psi_max"], "unknown parameter \"psi_max\""),
-        ("ok3.csv", csv(n, None), vec!["--fix", "t1=abc"], "--fix t1 needs a number"),
+        (
+            "flat.csv",
+            {
+                let mut s = String::from("t,u1,u2,psi,phi\n");
+                for k in 0..n {
+                    s.push_str(&format!("{},0.5,0.1,0,0\n", k as f64 * 1e-3));
+                }
+                s
+            },
+            vec![],
+            "no excitation",
+        ),
+        (
+            "ok.csv",
+            csv(n, None),
+            vec!["--fix", "mass"],
+            "unknown parameter \"mass\"",
+        ),
+        (
+            "ok2.csv",
+            csv(n, None),
+            vec!["--free", "psi_max"],
+            "unknown parameter \"psi_max\"",
+        ),
+        (
+            "ok3.csv",
+            csv(n, None),
+            vec!["--fix", "t1=abc"],
+            "--fix t1 needs a number",
+        ),
         // A log the plant cannot explain (the angles do not follow the commands).
         ("junk.csv", csv(n, None), vec![], "fit ends at"),
     ];
@@ -278,7 +369,14 @@ fn run_then_identify_on_the_command_line() {
     assert!(out.status.success(), "{}", support::text(&out).1);
     let out = support::cli_in(
         &dir,
-        &["identify", "exc.mcap", "--validate", "exc.mcap", "--out", "fitted.toml"],
+        &[
+            "identify",
+            "exc.mcap",
+            "--validate",
+            "exc.mcap",
+            "--out",
+            "fitted.toml",
+        ],
     );
     let (stdout, stderr) = support::text(&out);
     assert!(out.status.success(), "{stderr}");
@@ -288,7 +386,12 @@ fn run_then_identify_on_the_command_line() {
     let p = fitted.apply(&Params::default());
     let sc = ce150_sim::file::load(&dir.join("exc.toml")).unwrap();
     let truth = sc.plant_params(&Params::default());
-    assert!((p.mgl / truth.mgl - 1.0).abs() < 0.02, "{} vs {}", p.mgl, truth.mgl);
+    assert!(
+        (p.mgl / truth.mgl - 1.0).abs() < 0.02,
+        "{} vs {}",
+        p.mgl,
+        truth.mgl
+    );
     // Refused to overwrite without --force, and the file is untouched.
     let before = std::fs::read(dir.join("fitted.toml")).unwrap();
     let out = support::cli_in(&dir, &["identify", "exc.mcap", "--out", "fitted.toml"]);
@@ -300,15 +403,33 @@ fn run_then_identify_on_the_command_line() {
 fn a_bad_parameter_file_is_one_line_naming_the_scenario_key_and_the_parameter() {
     let dir = support::fresh_dir("identify-param-file");
     write(&dir, "p.toml", "mgl = 0.04\nmass = 1.0\n");
-    write(&dir, "s.toml", "base = \"nominal\"\n[controller]\nmodel = \"p.toml\"\n");
-    let e = ce150_sim::file::load(&dir.join("s.toml")).unwrap_err().to_string();
+    write(
+        &dir,
+        "s.toml",
+        "base = \"nominal\"\n[controller]\nmodel = \"p.toml\"\n",
+    );
+    let e = ce150_sim::file::load(&dir.join("s.toml"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("s.toml:3:9: `controller.model`"), "{e}");
     assert!(e.contains("p.toml:2:1: unknown parameter \"mass\""), "{e}");
     write(&dir, "p.toml", "t1 = -1.0\n");
-    write(&dir, "s.toml", "base = \"nominal\"\n[plant]\nparams = \"p.toml\"\n");
-    let e = ce150_sim::file::load(&dir.join("s.toml")).unwrap_err().to_string();
+    write(
+        &dir,
+        "s.toml",
+        "base = \"nominal\"\n[plant]\nparams = \"p.toml\"\n",
+    );
+    let e = ce150_sim::file::load(&dir.join("s.toml"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("p.toml:1:1: invalid parameters: `t1`"), "{e}");
-    write(&dir, "s.toml", "base = \"nominal\"\n[plant]\nparams = \"absent.toml\"\n");
-    let e = ce150_sim::file::load(&dir.join("s.toml")).unwrap_err().to_string();
+    write(
+        &dir,
+        "s.toml",
+        "base = \"nominal\"\n[plant]\nparams = \"absent.toml\"\n",
+    );
+    let e = ce150_sim::file::load(&dir.join("s.toml"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("absent.toml: cannot read"), "{e}");
 }

@@ -70,7 +70,8 @@ fn fail(file: &str, row: Option<usize>, message: impl Into<String>) -> LogInputE
 
 /// Reads a regular file of at most [`MAX_LOG_BYTES`].
 fn read_bounded(path: &Path, name: &str) -> Result<Vec<u8>, LogInputError> {
-    let meta = std::fs::metadata(path).map_err(|e| fail(name, None, format!("cannot read: {e}")))?;
+    let meta =
+        std::fs::metadata(path).map_err(|e| fail(name, None, format!("cannot read: {e}")))?;
     if !meta.is_file() {
         return Err(fail(name, None, "not a regular file"));
     }
@@ -123,11 +124,11 @@ pub type CsvColumns = (Vec<f64>, [Vec<f64>; 2], [Vec<f64>; 2], Vec<usize>);
 
 /// Parses CSV text with a header naming at least [`CSV_COLUMNS`], each once; also returns
 /// each sample's 1-based line in the file.
-pub fn parse_csv(
-    text: &str,
-    name: &str,
-) -> Result<CsvColumns, LogInputError> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+pub fn parse_csv(text: &str, name: &str) -> Result<CsvColumns, LogInputError> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
     let Some((_, header)) = lines.next() else {
         return Err(fail(name, None, "empty file"));
     };
@@ -139,13 +140,25 @@ pub fn parse_csv(
             [c] => idx[i] = *c,
             [] => {
                 let what = if cols.iter().all(|c| c.parse::<f64>().is_ok()) {
-                    format!("no header line (the first line must name the columns {})", CSV_COLUMNS.join(","))
+                    format!(
+                        "no header line (the first line must name the columns {})",
+                        CSV_COLUMNS.join(",")
+                    )
                 } else {
-                    format!("missing column {want:?} (the header must name {})", CSV_COLUMNS.join(","))
+                    format!(
+                        "missing column {want:?} (the header must name {})",
+                        CSV_COLUMNS.join(",")
+                    )
                 };
                 return Err(fail(name, Some(1), what));
             }
-            _ => return Err(fail(name, Some(1), format!("column {want:?} appears more than once"))),
+            _ => {
+                return Err(fail(
+                    name,
+                    Some(1),
+                    format!("column {want:?} appears more than once"),
+                ));
+            }
         }
     }
     let mut t = Vec::new();
@@ -168,7 +181,10 @@ pub fn parse_csv(
                 fail(
                     name,
                     Some(row),
-                    format!("column {:?}: {:?} is not a number", CSV_COLUMNS[i], fields[c]),
+                    format!(
+                        "column {:?}: {:?} is not a number",
+                        CSV_COLUMNS[i], fields[c]
+                    ),
                 )
             })?;
         }
@@ -198,7 +214,11 @@ pub fn parse_mcap(bytes: &[u8], name: &str) -> Result<Columns, LogInputError> {
         };
         let row = target.len() + 1;
         let v: serde_json::Value = serde_json::from_slice(&m.data).map_err(|e| {
-            fail(name, Some(row), format!("{} message is not JSON: {e}", m.channel.topic))
+            fail(
+                name,
+                Some(row),
+                format!("{} message is not JSON: {e}", m.channel.topic),
+            )
         })?;
         let mut out = [0.0; 2];
         for (o, k) in out.iter_mut().zip(keys) {
@@ -209,7 +229,10 @@ pub fn parse_mcap(bytes: &[u8], name: &str) -> Result<Columns, LogInputError> {
                     return Err(fail(
                         name,
                         Some(row),
-                        format!("{} message has no number {k:?} (log recorded without it?)", m.channel.topic),
+                        format!(
+                            "{} message has no number {k:?} (log recorded without it?)",
+                            m.channel.topic
+                        ),
                     ));
                 }
             };
@@ -224,11 +247,21 @@ pub fn parse_mcap(bytes: &[u8], name: &str) -> Result<Columns, LogInputError> {
         ));
     }
     if cmd.len() != meas.len() || cmd.iter().zip(&meas).any(|(a, b)| a.0 != b.0) {
-        return Err(fail(name, None, "/command and /measurement are not recorded at the same times"));
+        return Err(fail(
+            name,
+            None,
+            "/command and /measurement are not recorded at the same times",
+        ));
     }
     let t = cmd.iter().map(|c| c.0 as f64 * 1e-9).collect();
-    let u = [cmd.iter().map(|c| c.1[0]).collect(), cmd.iter().map(|c| c.1[1]).collect()];
-    let y = [meas.iter().map(|c| c.1[0]).collect(), meas.iter().map(|c| c.1[1]).collect()];
+    let u = [
+        cmd.iter().map(|c| c.1[0]).collect(),
+        cmd.iter().map(|c| c.1[1]).collect(),
+    ];
+    let y = [
+        meas.iter().map(|c| c.1[0]).collect(),
+        meas.iter().map(|c| c.1[1]).collect(),
+    ];
     Ok((t, u, y))
 }
 
@@ -259,11 +292,19 @@ impl IdLog {
         let labels = ["u1", "u2", "psi", "phi"];
         for (col, label) in [&u[0], &u[1], &y[0], &y[1]].into_iter().zip(labels) {
             if col.len() != n {
-                return Err(fail(name, None, format!("{label} has {} samples, t has {n}", col.len())));
+                return Err(fail(
+                    name,
+                    None,
+                    format!("{label} has {} samples, t has {n}", col.len()),
+                ));
             }
         }
         if n < MIN_SAMPLES {
-            return Err(fail(name, None, format!("{n} samples; too short to identify (at least {MIN_SAMPLES})")));
+            return Err(fail(
+                name,
+                None,
+                format!("{n} samples; too short to identify (at least {MIN_SAMPLES})"),
+            ));
         }
         for k in 0..n {
             if !t[k].is_finite() {
@@ -303,7 +344,11 @@ impl IdLog {
         }
         let moves = |v: &[f64]| v.iter().any(|&x| (x - v[0]).abs() > 1e-6);
         if !moves(&u[0]) && !moves(&u[1]) {
-            return Err(fail(name, None, "no excitation: both commands are constant"));
+            return Err(fail(
+                name,
+                None,
+                "no excitation: both commands are constant",
+            ));
         }
         Ok(Self {
             name: name.to_string(),

@@ -111,9 +111,7 @@ pub enum IdentifyError {
 
 impl std::fmt::Display for IdentifyError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let names = || {
-            Params::PHYSICAL_NAMES.join(", ")
-        };
+        let names = || Params::PHYSICAL_NAMES.join(", ");
         match self {
             Self::Log(e) => write!(f, "{e}"),
             Self::UnknownParameter(n) => write!(
@@ -128,10 +126,15 @@ impl std::fmt::Display for IdentifyError {
                 "every torque coefficient is free: angle logs determine torques only relative to the inertia, so fix one of {} (a_psi by default)",
                 SCALE_GROUP.join(", ")
             ),
-            Self::Invalid(field) => write!(f, "parameter `{field}` is invalid at the start or as fixed"),
+            Self::Invalid(field) => {
+                write!(f, "parameter `{field}` is invalid at the start or as fixed")
+            }
             Self::NoLogs => write!(f, "no log to identify from"),
             Self::Segment(m) => write!(f, "{m}"),
-            Self::Diverged => write!(f, "the fit diverged (the simulation of a segment is not finite); check the logs' units (rad, MU) and the starting parameters"),
+            Self::Diverged => write!(
+                f,
+                "the fit diverged (the simulation of a segment is not finite); check the logs' units (rad, MU) and the starting parameters"
+            ),
             Self::PoorFit { log, channel, fit } => write!(
                 f,
                 "{}: the {channel} fit ends at {fit:.1} % (below {MIN_FIT} %): the model does not explain this log (units? commands logged as applied? excitation?)",
@@ -327,8 +330,7 @@ pub fn identify(logs: &[IdLog], cfg: &IdentifyConfig) -> Result<Identification, 
     let unknowns = free.len() + segments::SEGMENT_STATES * problem.segments.len();
     let dof = sol.residuals.saturating_sub(unknowns).max(1);
     let sigma2 = sol.ssr / dof as f64;
-    let (estimates, correlation) =
-        stats::estimates(&sol.params, &free, &scale, &sol.schur, sigma2);
+    let (estimates, correlation) = stats::estimates(&sol.params, &free, &scale, &sol.schur, sigma2);
     let fits = stats::fit_percent(logs, &problem.segments, &sol.predicted);
     for (l, f) in logs.iter().zip(&fits) {
         for (c, &v) in f.iter().enumerate() {

@@ -26,7 +26,11 @@ pub fn text(id: &Identification, validation: &[(String, [f64; 2])]) -> String {
         "| parameter | estimate | std. error | 95 % interval | unit |\n| --- | ---: | ---: | --- | --- |"
     );
     for e in &id.estimates {
-        let flag = if e.determined { "" } else { " (not determined)" };
+        let flag = if e.determined {
+            ""
+        } else {
+            " (not determined)"
+        };
         let _ = writeln!(
             s,
             "| {}{flag} | {:.6e} | {:.2e} | {:.6e} .. {:.6e} | {} |",

@@ -99,7 +99,13 @@ pub fn par_map<T: Send>(n: usize, threads: usize, f: impl Fn(usize) -> T + Sync)
     let f = &f;
     std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
-            .map(|t| s.spawn(move || (t * chunk..((t + 1) * chunk).min(n)).map(f).collect::<Vec<T>>()))
+            .map(|t| {
+                s.spawn(move || {
+                    (t * chunk..((t + 1) * chunk).min(n))
+                        .map(f)
+                        .collect::<Vec<T>>()
+                })
+            })
             .collect();
         handles
             .into_iter()
@@ -141,7 +147,10 @@ impl Problem<'_> {
     }
 
     fn motors(&self, p: &Params) -> Vec<Vec<MotorState>> {
-        self.logs.iter().map(|l| segments::motor_states(p, l)).collect()
+        self.logs
+            .iter()
+            .map(|l| segments::motor_states(p, l))
+            .collect()
     }
 
     fn point(&self, delta: &[f64], with_perturbed: bool) -> Option<Point> {
@@ -185,9 +194,19 @@ impl Problem<'_> {
             let seg = &self.segments[s];
             let log = &self.logs[seg.log];
             let mut out = vec![0.0; 2 * seg.len];
-            segments::simulate(&pt.plant, log, seg, &x0[s], &Self::motor0(&pt.motor, seg), &mut out);
+            segments::simulate(
+                &pt.plant,
+                log,
+                seg,
+                &x0[s],
+                &Self::motor0(&pt.motor, seg),
+                &mut out,
+            );
             let y = segments::measured(log, seg);
-            y.iter().zip(&out).map(|(a, b)| (a - b) * (a - b)).sum::<f64>()
+            y.iter()
+                .zip(&out)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
         });
         let c: f64 = parts.iter().sum();
         c.is_finite().then_some(c)
@@ -217,7 +236,12 @@ impl Problem<'_> {
                 let mut xi = x0[s];
                 xi[i] += FD_STEP;
                 segments::simulate(&pt.plant, log, seg, &xi, &m0, &mut buf);
-                cols.push(buf.iter().zip(&base).map(|(a, b)| (a - b) / FD_STEP).collect());
+                cols.push(
+                    buf.iter()
+                        .zip(&base)
+                        .map(|(a, b)| (a - b) / FD_STEP)
+                        .collect(),
+                );
             }
             let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
             let mut blk = Block {
@@ -382,7 +406,9 @@ fn step(blocks: &[Block], g: usize, lambda: f64) -> Option<(DVector<f64>, Vec<Ve
         cinv.push(ci);
     }
     if g > 0 {
-        let diag_a: DVector<f64> = blocks.iter().fold(DVector::zeros(g), |acc, b| acc + b.a.diagonal());
+        let diag_a: DVector<f64> = blocks
+            .iter()
+            .fold(DVector::zeros(g), |acc, b| acc + b.a.diagonal());
         let floor = 1e-12 * diag_a.max();
         for i in 0..g {
             s[(i, i)] += lambda * diag_a[i].max(floor);

@@ -27,10 +27,14 @@ pub fn excitation_hint(name: &str) -> &'static str {
         "mgl" | "a1" | "b1" => {
             "static holds at several elevations (the gravity torque against the main rotor's static characteristic) and elevation steps"
         }
-        "b_psi" | "c_psi" => "elevation moves at several speeds (a multisine on the elevation reference)",
+        "b_psi" | "c_psi" => {
+            "elevation moves at several speeds (a multisine on the elevation reference)"
+        }
         "k_g" => "azimuth moves at speed while the main rotor runs away from the horizontal",
         "c_cf" => "fast azimuth rotation away from the horizontal (φ̇² sin ψ cos ψ)",
-        "b_phi" | "c_phi" => "azimuth moves at several speeds (a multisine on the azimuth reference)",
+        "b_phi" | "c_phi" => {
+            "azimuth moves at several speeds (a multisine on the azimuth reference)"
+        }
         "a2" | "b2" => "azimuth steps of both signs and sizes (the tail rotor over its range)",
         "t1" | "t2" => "fast command changes (PRBS or a multisine to several Hz)",
         "k_r" | "t_z" | "t_p" => {
@@ -66,7 +70,9 @@ pub fn estimates(
     sigma2: f64,
 ) -> (Vec<Estimate>, DMatrix<f64>) {
     let g = free.len();
-    let cov = DMatrix::from_fn(g, g, |i, j| sigma2 * schur_inverse[(i, j)] * scale[i] * scale[j]);
+    let cov = DMatrix::from_fn(g, g, |i, j| {
+        sigma2 * schur_inverse[(i, j)] * scale[i] * scale[j]
+    });
     let est = free
         .iter()
         .enumerate()
