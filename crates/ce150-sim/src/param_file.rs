@@ -47,6 +47,14 @@ impl ParamSet {
 
 /// Parses a parameter file's text; `file` names it in errors. The values must make valid
 /// parameters over the published ones.
+///
+/// ```
+/// use ce150_core::Params;
+/// let set = ce150_sim::param_file::parse("mgl = 0.04\nt1 = 0.35\n", "p.toml").unwrap();
+/// assert_eq!(set.apply(&Params::default()).mgl, 0.04);
+/// let e = ce150_sim::param_file::parse("mass = 1.0\n", "p.toml").unwrap_err();
+/// assert!(e.to_string().starts_with("p.toml:1:1: unknown parameter \"mass\""));
+/// ```
 pub fn parse(src: &str, file: &str) -> Result<ParamSet, FileError> {
     let position = |span: std::ops::Range<usize>| {
         let before = &src[..span.start.min(src.len())];

@@ -269,6 +269,19 @@ impl IdLog {
     /// A log from arrays, checked: at least [`MIN_SAMPLES`] samples, every value finite, time
     /// increasing by a regular step (within [`TIME_TOLERANCE`]), commands inside ±`u_max`, and
     /// commands that move. Errors name `name` and the row (sample index + 1).
+    ///
+    /// ```
+    /// use ce150_sim::identify::IdLog;
+    /// let t: Vec<f64> = (0..200).map(|k| k as f64 * 1e-3).collect();
+    /// let u1: Vec<f64> = t.iter().map(|t| 0.5 + 0.1 * t).collect();
+    /// let zeros = vec![0.0; 200];
+    /// let log = IdLog::new("a", &t, [u1.clone(), zeros.clone()], [zeros.clone(), zeros.clone()], 1.0);
+    /// assert_eq!(log.unwrap().len(), 200);
+    /// let mut bad = u1.clone();
+    /// bad[7] = f64::NAN;
+    /// let e = IdLog::new("a", &t, [bad, zeros.clone()], [zeros.clone(), zeros], 1.0).unwrap_err();
+    /// assert_eq!(e.to_string(), "a: row 8: u1 is not finite");
+    /// ```
     pub fn new(
         name: &str,
         t: &[f64],
