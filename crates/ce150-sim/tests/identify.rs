@@ -237,7 +237,13 @@ fn csv(n: usize, replace: Option<(usize, &str)>) -> String {
         }
         let t = k as f64 * 1e-3;
         let u = 0.55 + 0.05 * (t * 7.0).sin();
-        s.push_str(&format!("{t:.6},{u},{},{},0.0,9\n", 0.3 * u, 0.01 * t));
+        // Angles the plant cannot produce from these commands: fast oscillations.
+        s.push_str(&format!(
+            "{t:.6},{u},{},{},{},9\n",
+            0.3 * u,
+            0.2 * (40.0 * t).sin(),
+            0.3 * (30.0 * t).sin()
+        ));
     }
     s
 }
@@ -432,4 +438,20 @@ fn a_bad_parameter_file_is_one_line_naming_the_scenario_key_and_the_parameter() 
         .unwrap_err()
         .to_string();
     assert!(e.contains("absent.toml: cannot read"), "{e}");
+}
+
+#[test]
+fn several_logs_are_fitted_together_and_scored_each() {
+    let (a, truth) = log_of(&builtin("ident-excitation", 30.0), 31, 1);
+    let mut statics = builtin("ident-statics", 30.0);
+    statics.sensor = builtin("ident-excitation", 1.0).sensor;
+    let (b, same) = log_of(&statics, 31, 2);
+    assert_eq!(truth, same);
+    let id = identify::identify(&[a, b], &IdentifyConfig::default()).unwrap();
+    let names: Vec<&str> = id.fit.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["ident-excitation seed 31", "ident-statics seed 31"]);
+    let mgl = id.estimates.iter().find(|e| e.name == "mgl").unwrap();
+    assert!((mgl.value / truth.mgl - 1.0).abs() < 0.02, "{}", mgl.value);
+    // One segment count over both logs: (30 − 5) s of each, 1 s segments.
+    assert_eq!(id.segments, 50);
 }

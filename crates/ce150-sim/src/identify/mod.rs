@@ -46,6 +46,10 @@ pub const DEFAULT_WARMUP: f64 = 5.0;
 /// The first fit's segments are this many times shorter than the final ones.
 pub const CONTINUATION: usize = 5;
 
+/// A channel whose measured standard deviation is below this (rad, 0.57°) is not judged by its
+/// fit %.
+pub const MIN_SPREAD: f64 = 0.01;
+
 /// A fit below this NRMSE fit (%) on any channel of a fitting log is refused.
 pub const MIN_FIT: f64 = 50.0;
 
@@ -332,8 +336,21 @@ pub fn identify(logs: &[IdLog], cfg: &IdentifyConfig) -> Result<Identification, 
     let sigma2 = sol.ssr / dof as f64;
     let (estimates, correlation) = stats::estimates(&sol.params, &free, &scale, &sol.schur, sigma2);
     let fits = stats::fit_percent(logs, &problem.segments, &sol.predicted);
+    let mut warnings = Vec::new();
     for (l, f) in logs.iter().zip(&fits) {
         for (c, &v) in f.iter().enumerate() {
+            // A channel held still (the azimuth of static holds) has a spread at the noise's
+            // level, against which the NRMSE fit means nothing: reported, not judged.
+            let spread = stats::spread(&l.y[c]);
+            if spread < MIN_SPREAD {
+                warnings.push(format!(
+                    "{}: the {} hardly moves (spread {:.3}°), so its fit % is not meaningful",
+                    crate::file::one_line(&l.name),
+                    stats::FIT_CHANNELS[c],
+                    spread.to_degrees()
+                ));
+                continue;
+            }
             if v.is_nan() || v < MIN_FIT {
                 return Err(IdentifyError::PoorFit {
                     log: l.name.clone(),
@@ -343,7 +360,6 @@ pub fn identify(logs: &[IdLog], cfg: &IdentifyConfig) -> Result<Identification, 
             }
         }
     }
-    let mut warnings = Vec::new();
     for e in estimates.iter().filter(|e| !e.determined) {
         warnings.push(format!(
             "{} is not determined by the data (standard error {:.2} % of it); it needs {}",

@@ -104,6 +104,13 @@ pub fn estimates(
     (est, corr)
 }
 
+/// Standard deviation of `y`.
+pub fn spread(y: &[f64]) -> f64 {
+    let n = y.len().max(1) as f64;
+    let mean = y.iter().sum::<f64>() / n;
+    (y.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n).sqrt()
+}
+
 /// NRMSE fit, %, per channel (elevation, azimuth) of each log: 100 (1 − ‖y − ŷ‖ / ‖y − ȳ‖)
 /// over the samples the segments cover.
 pub fn fit_percent(logs: &[IdLog], segments: &[Segment], predicted: &[Vec<f64>]) -> Vec<[f64; 2]> {
