@@ -1,7 +1,7 @@
 """Type stubs of the native module (checked against it by mypy's stubtest)."""
 
 import os
-from typing import Any, Dict, List, Optional, Tuple, Union, final
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -13,6 +13,8 @@ __all__ = [
     "Controller",
     "Scenario",
     "Episode",
+    "Identification",
+    "identify",
     "simulate",
     "write_mcap",
     "sweep_range",
@@ -248,3 +250,42 @@ def sweep_range(
 ) -> List[Dict[str, Any]]: ...
 def distribution(values: List[float]) -> Tuple[float, float, float]: ...
 def worst(metrics: List[_Metrics]) -> Optional[int]: ...
+
+@final
+class Identification:
+    """The result of ``identify`` (the sim crate's identification)."""
+
+    @property
+    def params(self) -> Params: ...
+    @property
+    def free(self) -> List[str]: ...
+    @property
+    def stderr(self) -> List[Tuple[str, float]]: ...
+    @property
+    def interval(self) -> List[Tuple[str, Tuple[float, float]]]: ...
+    @property
+    def determined(self) -> List[Tuple[str, bool]]: ...
+    @property
+    def correlation(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def fit(self) -> List[Tuple[str, Tuple[float, float]]]: ...
+    @property
+    def warnings(self) -> List[str]: ...
+    @property
+    def sigma(self) -> float: ...
+    @property
+    def iterations(self) -> int: ...
+    def report(self, validation: List[Tuple[str, Tuple[float, float]]] = ...) -> str: ...
+    def to_toml(self, logs: List[str]) -> str: ...
+    def simulate(
+        self, log: Union[_Path, Dict[str, Any]]
+    ) -> Tuple[Tuple[float, float], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+
+def identify(
+    logs: Sequence[Union[_Path, Dict[str, Any]]],
+    fix: List[Tuple[str, Optional[float]]] = ...,
+    free: List[str] = ...,
+    segment: float = ...,
+    warmup: float = ...,
+    threads: int = 0,
+) -> Identification: ...

@@ -6,6 +6,7 @@ mod arrays;
 mod control;
 mod errors;
 mod gym;
+mod identify;
 mod linearize;
 mod params;
 mod plant;
@@ -20,6 +21,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::PyController>()?;
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<gym::PyEpisode>()?;
+    m.add_class::<identify::PyIdentification>()?;
+    m.add_function(wrap_pyfunction!(identify::identify, m)?)?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(run::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(run::sweep_range, m)?)?;

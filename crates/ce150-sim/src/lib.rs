@@ -4,9 +4,11 @@
 pub mod builtin;
 pub mod file;
 pub mod gains;
+pub mod identify;
 pub mod log;
 pub mod metrics;
 pub mod output;
+pub mod param_file;
 pub mod report;
 pub mod rng;
 pub mod run;
