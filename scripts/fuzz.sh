@@ -18,7 +18,7 @@ cd "$(dirname "$0")/../fuzz"
 seconds=${FUZZ_SECONDS:-15}
 timeout=${FUZZ_TIMEOUT:-10}
 rss_mb=2048
-targets=(controller_step scenario_file)
+targets=(controller_step scenario_file link_frame)
 host=$(rustc -vV | sed -n 's/^host: //p')
 export RUSTFLAGS="--cfg fuzzing -Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4 \
 -Cllvm-args=-sanitizer-coverage-inline-8bit-counters -Cllvm-args=-sanitizer-coverage-pc-table \
@@ -80,7 +80,7 @@ if [ "${FUZZ_CONTROL:-1}" != 0 ]; then
   # 2 s at most, with limits the markers exceed within about a second.
   start=$SECONDS
   bad=0
-  for plant in controller_step:CRASH scenario_file:CRASH scenario_file:TIMEOUT scenario_file:OOM; do
+  for plant in controller_step:CRASH link_frame:CRASH scenario_file:CRASH scenario_file:TIMEOUT scenario_file:OOM; do
     t=${plant%%:*}
     kind=${plant#*:}
     corpus="$work/control-$t-$kind"
