@@ -5,6 +5,8 @@
 //! both follow IEEE 754 (the test states a tolerance anyway).
 #![no_std]
 
+pub mod pil;
+
 use ce150_core::plant::{PHI, PSI};
 use ce150_core::{
     ConfigError, Controller, ControllerConfig, ControllerState, Params, Plant, Preset, Scalar,

@@ -71,6 +71,11 @@ impl Counter {
 pub struct Counters([u32; Counter::ALL.len()]);
 
 impl Counters {
+    /// All zero.
+    pub const fn new() -> Self {
+        Self([0; Counter::ALL.len()])
+    }
+
     /// The counter `c`.
     pub const fn get(&self, c: Counter) -> u32 {
         self.0[c as usize]

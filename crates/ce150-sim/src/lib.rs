@@ -7,6 +7,7 @@ pub mod gains;
 pub mod log;
 pub mod metrics;
 pub mod output;
+pub mod pil;
 pub mod report;
 pub mod rng;
 pub mod run;

@@ -398,6 +398,37 @@ impl<W: Write + Seek> LogWriter<W> {
         Ok(())
     }
 
+    /// Adds a topic of JSON messages described by `schema` (a jsonschema), such as a PIL run's
+    /// `/link` statistics; returns its channel for [`LogWriter::write_json`].
+    pub fn add_topic(&mut self, topic: &str, schema: &str) -> Result<u16, mcap::McapError> {
+        let sid = self.out.add_schema(
+            topic.trim_start_matches('/'),
+            "jsonschema",
+            schema.as_bytes(),
+        )?;
+        self.out.add_channel(sid, topic, "json", &BTreeMap::new())
+    }
+
+    /// One message on a topic of [`LogWriter::add_topic`] at time `t` (s).
+    pub fn write_json(
+        &mut self,
+        channel: u16,
+        sequence: u32,
+        t: f64,
+        json: &str,
+    ) -> Result<(), mcap::McapError> {
+        let ns = (t * 1e9).round() as u64;
+        self.out.write_to_known_channel(
+            &mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence,
+                log_time: ns,
+                publish_time: ns,
+            },
+            json.as_bytes(),
+        )
+    }
+
     /// Samples recorded so far.
     pub fn recorded(&self) -> usize {
         self.recorded

@@ -27,6 +27,13 @@ const USAGE: &str = "usage:
   ce150-sim sweep SCENARIO [-n N] [--uncertainty F] [--seed S] [--preset NAME]
                   [--threads T] [--csv FILE] [--force]
       Monte Carlo over uniform ±F parameter draws (default N = 100, F = 0.3, S = 0)
+  ce150-sim pil SCENARIO (--qemu FIRMWARE.elf | --port DEVICE [--baud N]) [--preset NAME]
+                [--duration S] [--out FILE.mcap] [--no-log] [--force] [--realtime]
+                [--drop P%] [--corrupt P%] [--stall AT+LEN] [--seed N] [--check-in-process]
+      processor in the loop: the controller on a target (QEMU started here, or a board on a
+      serial port), the plant here, in lockstep (paced at the sample time with --realtime);
+      --drop/--corrupt/--stall inject link faults; --check-in-process asserts the run equals
+      the in-process loop in the target's scalar bit for bit; the log gets a /link topic
 SCENARIO is a built-in name or a path to a .toml scenario file (see scenarios/example.toml).
 presets: paper, dob, pid, actuator-aware";
 
@@ -131,6 +138,22 @@ fn run(args: &[String]) -> Result<(), Failure> {
                 "--csv",
             ],
             &["--force"],
+        )?),
+        "pil" => cmd_pil(&Opts::parse(
+            rest,
+            &[
+                "--qemu",
+                "--port",
+                "--baud",
+                "--preset",
+                "--duration",
+                "--out",
+                "--drop",
+                "--corrupt",
+                "--stall",
+                "--seed",
+            ],
+            &["--no-log", "--force", "--realtime", "--check-in-process"],
         )?),
         "-h" | "--help" | "help" => emit(&format!("{USAGE}\n")),
         other => Err(Usage(format!("unknown command {other:?}{SEE_HELP}"))),
@@ -579,4 +602,217 @@ fn sweep_csv(r: &SweepResult) -> String {
         out.push('\n');
     }
     out
+}
+
+/// A probability given as `1%` or `0.01`.
+fn probability(o: &Opts, name: &str) -> Result<f64, Failure> {
+    let Some(v) = o.value(name) else {
+        return Ok(0.0);
+    };
+    let (num, scale) = match v.strip_suffix('%') {
+        Some(n) => (n, 0.01),
+        None => (v, 1.0),
+    };
+    match num.trim().parse::<f64>() {
+        Ok(p) if (0.0..=1.0).contains(&(p * scale)) => Ok(p * scale),
+        _ => Err(Usage(format!(
+            "{name} needs a probability such as 1% or 0.01 (got {v:?})"
+        ))),
+    }
+}
+
+fn cmd_pil(o: &Opts) -> Result<(), Failure> {
+    use ce150_sim::pil::{self, PilError, PilOptions};
+    let mut sc = o.scenario()?;
+    if let Some(d) = o.value("--duration") {
+        sc.duration = o.parsed("--duration", 0.0f64, "a duration in s")?;
+        if !(sc.duration > 0.0 && sc.duration.is_finite()) {
+            return Err(Usage(format!("--duration must be positive (got {d:?})")));
+        }
+    }
+    let preset = o.preset()?.unwrap_or(sc.preset);
+    let force = o.flag("--force");
+    if o.flag("--no-log") && o.value("--out").is_some() {
+        return Err(Usage("--out and --no-log exclude each other".into()));
+    }
+    let stall = match o.value("--stall") {
+        None => None,
+        Some(v) => {
+            let parsed = v
+                .split_once('+')
+                .and_then(|(a, b)| Some((a.parse::<f64>().ok()?, b.parse::<f64>().ok()?)));
+            match parsed {
+                Some((at, len)) if at >= 0.0 && len > 0.0 && at.is_finite() && len.is_finite() => {
+                    Some((at, len))
+                }
+                _ => {
+                    return Err(Usage(format!(
+                        "--stall needs START+LENGTH in s, such as 10+0.2 (got {v:?})"
+                    )));
+                }
+            }
+        }
+    };
+    let opts = PilOptions {
+        drop: probability(o, "--drop")?,
+        corrupt: probability(o, "--corrupt")?,
+        stall,
+        seed: o.parsed("--seed", 1u64, "a non-negative integer")?,
+        realtime: o.flag("--realtime"),
+        ..PilOptions::default()
+    };
+    sc.validate(&Params::default())
+        .map_err(|e| Usage(e.to_string()))?;
+    let file = if o.flag("--no-log") {
+        None
+    } else if let Some(p) = o.value("--out") {
+        Some(open_output(Path::new(p), force)?)
+    } else {
+        let dir = Path::new("runs");
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Runtime(format!("cannot create {}: {e}", dir.display())))?;
+        let stem = format!("{}-pil-{}", safe_file_stem(&sc.name), preset.name());
+        Some(
+            output::AtomicFile::create_unused(dir, &stem, "mcap")
+                .map_err(|e| Runtime(e.to_string()))?,
+        )
+    };
+    // The target: QEMU (killed when `qemu` drops, on every way out) or a serial port.
+    let mut qemu = None;
+    let mut port = None;
+    match (o.value("--qemu"), o.value("--port")) {
+        (Some(_), Some(_)) => return Err(Usage("--qemu and --port exclude each other".into())),
+        (None, None) => {
+            return Err(Usage(format!(
+                "pil needs --qemu FIRMWARE.elf or --port DEVICE{SEE_HELP}"
+            )));
+        }
+        (Some(elf), None) => {
+            let machine = pil::Machine::of_elf(Path::new(elf)).map_err(|e| Usage(e.to_string()))?;
+            let program =
+                std::env::var("CE150_QEMU").unwrap_or_else(|_| "qemu-system-arm".to_string());
+            qemu = Some(
+                pil::Qemu::start(&program, Path::new(elf), machine, Duration::from_secs(2))
+                    .map_err(|e| Runtime(e.to_string()))?,
+            );
+        }
+        (None, Some(dev)) => {
+            let baud = o.parsed("--baud", 115_200u32, "a baud rate")?;
+            port = Some(pil::open_port(dev, baud).map_err(|e| Runtime(e.to_string()))?);
+        }
+    }
+    let transport: &mut dyn pil::Transport = match (&mut qemu, &mut port) {
+        (Some(q), _) => &mut q.stream,
+        (None, Some(p)) => p,
+        (None, None) => return Err(Runtime("no target".into())),
+    };
+    let mut acc = ce150_sim::metrics::accumulators(&sc);
+    let mut trajectory: Vec<[f64; 4]> = Vec::new();
+    let keep = o.flag("--check-in-process");
+    let nominal = Params::default();
+    let plant = sc.plant_params(&nominal);
+    let mut file = file;
+    let log_target = file
+        .as_ref()
+        .map(|f| f.target().display().to_string())
+        .unwrap_or_default();
+    let mut log = match &mut file {
+        Some(f) => {
+            let seekable = f.writer().seekable();
+            let target = f.target().display().to_string();
+            let mut w = ce150_sim::log::LogWriter::new(
+                f.writer(),
+                seekable,
+                &sc,
+                preset,
+                &nominal,
+                &plant,
+                &ce150_sim::log::LogOptions::default(),
+            )
+            .map_err(|e| Runtime(format!("cannot write {target}: {e}")))?;
+            let ch = w
+                .add_topic("/link", &pil::LinkStats::schema())
+                .map_err(|e| Runtime(format!("cannot write {target}: {e}")))?;
+            Some((w, ch))
+        }
+        None => None,
+    };
+    let mut k = 0usize;
+    let result = pil::run(
+        &sc,
+        Some(preset),
+        transport,
+        &opts,
+        Some(&CANCEL),
+        &mut |s, stats| {
+            ce150_sim::metrics::push(&mut acc, s);
+            if keep {
+                trajectory.push([s.q[0], s.q[1], s.u[0], s.u[1]]);
+            }
+            if let Some((w, ch)) = &mut log {
+                w.record(s).map_err(|e| e.to_string())?;
+                if k.is_multiple_of(100) {
+                    w.write_json(*ch, (k / 100) as u32, s.t, &stats.json())
+                        .map_err(|e| e.to_string())?;
+                }
+            }
+            k += 1;
+            Ok(())
+        },
+    );
+    drop(qemu);
+    let summary = match result {
+        Ok(s) => s,
+        // As `run`: an interrupted or failed run leaves no log (the temporary goes with `file`).
+        Err(PilError::Cancelled(n)) => {
+            return Err(Cancelled(format!(
+                "interrupted after {n} samples; no log written"
+            )));
+        }
+        Err(PilError::Scenario(e)) => return Err(Usage(e)),
+        Err(e) => return Err(Runtime(format!("pil: {e}; no log written"))),
+    };
+    let metrics = acc.map(|a| a.finish());
+    let mut text = format!(
+        "scenario {} (processor in the loop, {} on the target): {}\n{}",
+        sc.name,
+        summary.scalar.name(),
+        sc.description,
+        report::markdown(&report::rows(preset.name(), &metrics))
+    );
+    let _ = writeln!(text, "link (host): {}", summary.link.json());
+    let target: Vec<String> = ce150_link::Counter::ALL
+        .iter()
+        .map(|c| format!("{}={}", c.name(), summary.target.get(*c)))
+        .collect();
+    let _ = writeln!(text, "link (target): {}", target.join(" "));
+    let finished = log.map(|(w, _)| w.finish(&metrics));
+    if let Some(done) = finished {
+        done.map_err(|e| Runtime(format!("cannot write {log_target}: {e}")))?;
+        let f = file.take().ok_or_else(|| Runtime("log lost".into()))?;
+        let p = f.commit().map_err(|e| Runtime(e.to_string()))?;
+        let _ = writeln!(text, "log: {} ({} samples)", p.display(), summary.samples);
+    }
+    if keep {
+        match pil::in_process_mismatch(&sc, Some(preset), summary.scalar, &trajectory)
+            .map_err(|e| Runtime(e.to_string()))?
+        {
+            None => {
+                let _ = writeln!(
+                    text,
+                    "in-process check: identical to the in-process loop in {} ({} samples, angles and commands bit for bit)",
+                    summary.scalar.name(),
+                    trajectory.len()
+                );
+            }
+            Some(m) => {
+                emit(&text)?;
+                return Err(Runtime(format!(
+                    "in-process check: sample {} differs: PIL {:?}, in process {:?}",
+                    m.sample, m.pil, m.in_process
+                )));
+            }
+        }
+    }
+    emit(&text)
 }

@@ -131,11 +131,8 @@ pub fn simulate_each<S: Scalar, E>(
     };
     let mut s = lp.start(x0, u0);
     let n = sc.samples();
-    let mut noise = Rng::new(sc.sensor.seed);
-    let (qz, sd) = (sc.sensor.quantization, sc.sensor.noise_std);
+    let mut sensors = Sensors::new(sc);
     let faults = &sc.faults;
-    // The last measurement a stuck sensor repeats, and the last command the motors received.
-    let mut held = [f64::NAN; 2];
     let mut received = u0;
     let propellers = [pp.main_propeller(), pp.tail_propeller()];
     let signal = DisturbanceSignal::new(sc);
@@ -159,29 +156,7 @@ pub fn simulate_each<S: Scalar, E>(
             &mut s,
             r,
             |q| {
-                for i in 0..2 {
-                    let mut y = q[i];
-                    if qz > 0.0 {
-                        y = (y / qz).round() * qz;
-                    }
-                    if sd > 0.0 {
-                        y += sd * noise.normal();
-                    }
-                    for f in faults.iter().filter(|f| f.active(t, i)) {
-                        y = match f.kind {
-                            FaultKind::Nan => f64::NAN,
-                            FaultKind::Stuck => held[i],
-                            FaultKind::CommandLoss => y,
-                        };
-                    }
-                    if faults
-                        .iter()
-                        .all(|f| f.kind != FaultKind::Stuck || !f.active(t, i))
-                    {
-                        held[i] = y;
-                    }
-                    measured[i] = y;
-                }
+                measured = sensors.measure(t, q);
                 measured
             },
             |t| dist.at(t),
@@ -216,4 +191,60 @@ pub fn simulate_each<S: Scalar, E>(
         record(&sample).map_err(Stopped::Recorder)?;
     }
     Ok(())
+}
+
+/// What the sensors report: the true (elevation, azimuth) quantised, with noise, and with the
+/// scenario's sensor faults (a NaN reading, a stuck one). The same draws in the same order
+/// wherever a run is made (in process or with the controller on a target).
+pub struct Sensors<'a> {
+    faults: &'a [crate::scenario::SensorFault],
+    noise: Rng,
+    quantization: f64,
+    noise_std: f64,
+    /// The last measurement a stuck sensor repeats.
+    held: [f64; 2],
+}
+
+impl<'a> Sensors<'a> {
+    /// The sensors of `sc`.
+    pub fn new(sc: &'a Scenario) -> Self {
+        Self {
+            faults: &sc.faults,
+            noise: Rng::new(sc.sensor.seed),
+            quantization: sc.sensor.quantization,
+            noise_std: sc.sensor.noise_std,
+            held: [f64::NAN; 2],
+        }
+    }
+
+    /// The measurement at time `t` (s) of the true angles `q` (rad).
+    pub fn measure(&mut self, t: f64, q: [f64; 2]) -> [f64; 2] {
+        let (qz, sd) = (self.quantization, self.noise_std);
+        let mut measured = [0.0; 2];
+        for i in 0..2 {
+            let mut y = q[i];
+            if qz > 0.0 {
+                y = (y / qz).round() * qz;
+            }
+            if sd > 0.0 {
+                y += sd * self.noise.normal();
+            }
+            for f in self.faults.iter().filter(|f| f.active(t, i)) {
+                y = match f.kind {
+                    FaultKind::Nan => f64::NAN,
+                    FaultKind::Stuck => self.held[i],
+                    FaultKind::CommandLoss => y,
+                };
+            }
+            if self
+                .faults
+                .iter()
+                .all(|f| f.kind != FaultKind::Stuck || !f.active(t, i))
+            {
+                self.held[i] = y;
+            }
+            measured[i] = y;
+        }
+        measured
+    }
 }
