@@ -708,7 +708,7 @@ fn cmd_pil(o: &Opts) -> Result<(), Failure> {
     };
     let mut acc = ce150_sim::metrics::accumulators(&sc);
     let mut trajectory: Vec<[f64; 4]> = Vec::new();
-    let keep = o.flag("--check-in-process");
+    let keep = o.flag("--check-in-process") || opts.stall.is_some();
     let nominal = Params::default();
     let plant = sc.plant_params(&nominal);
     let mut file = file;
@@ -793,7 +793,22 @@ fn cmd_pil(o: &Opts) -> Result<(), Failure> {
         let p = f.commit().map_err(|e| Runtime(e.to_string()))?;
         let _ = writeln!(text, "log: {} ({} samples)", p.display(), summary.samples);
     }
-    if keep {
+    if let Some((at, len)) = opts.stall {
+        // Back in tracking: the fault policy's mode, and the angles against the undisturbed
+        // in-process loop from 1 s after the link returned.
+        let since = at + len + 1.0;
+        let dev = pil::deviation_after(&sc, Some(preset), summary.scalar, &trajectory, since)
+            .map_err(|e| Runtime(e.to_string()))?;
+        let resumed = summary
+            .resumed_after
+            .map_or("never".to_string(), |r| format!("{r:.3} s"));
+        let _ = writeln!(
+            text,
+            "stall: {len} s from {at} s; tracking again {resumed} after the link returned; from {since} s on within {:.4}° of the undisturbed in-process loop",
+            dev.to_degrees()
+        );
+    }
+    if o.flag("--check-in-process") {
         match pil::in_process_mismatch(&sc, Some(preset), summary.scalar, &trajectory)
             .map_err(|e| Runtime(e.to_string()))?
         {

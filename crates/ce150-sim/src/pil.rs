@@ -208,6 +208,9 @@ pub struct PilSummary {
     pub target: Counters,
     /// Samples run.
     pub samples: usize,
+    /// With a stall: how long after the link returned the target's fault policy was tracking
+    /// again (its first command in mode tracking), s; `None` if it never was.
+    pub resumed_after: Option<f64>,
 }
 
 /// A byte link with a read timeout.
@@ -567,6 +570,7 @@ fn run_as<S: Word, T: Transport + ?Sized>(
     let mut t_loop = 0.0f64;
     let mut inject = Rng::new(opts.seed);
     let mut stats = LinkStats::default();
+    let mut resumed_after = None;
     let started = Instant::now();
     for k in 0..n {
         if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
@@ -633,6 +637,13 @@ fn run_as<S: Word, T: Transport + ?Sized>(
             if let Frame::Command(c) = f {
                 if c.flags & Command::DEADLINE != 0 {
                     stats.deadline_misses += 1;
+                }
+                if let Some((at, len)) = opts.stall
+                    && resumed_after.is_none()
+                    && t >= at + len
+                    && c.mode() == 0
+                {
+                    resumed_after = Some(t - (at + len));
                 }
                 answer = Some(c);
             }
@@ -704,6 +715,7 @@ fn run_as<S: Word, T: Transport + ?Sized>(
         link: stats,
         target: status.counters,
         samples: n,
+        resumed_after,
     })
 }
 
@@ -764,6 +776,42 @@ pub fn in_process_mismatch(
         }));
     }
     Ok(first)
+}
+
+/// The largest difference of a PIL run's angles (`pil`: elevation, azimuth, u₁, u₂ each
+/// sample) from the in-process loop's with the same scalar from time `since` (s) on, rad.
+pub fn deviation_after(
+    sc: &Scenario,
+    preset: Option<Preset>,
+    kind: ScalarKind,
+    pil: &[[f64; 4]],
+    since: f64,
+) -> Result<f64, PilError> {
+    let cfg = controller_config(sc, preset).map_err(|e| PilError::Scenario(e.to_string()))?;
+    let mut k = 0usize;
+    let mut worst = 0.0f64;
+    let check = |s: &Sample| {
+        if let Some(p) = pil.get(k)
+            && s.t >= since
+        {
+            worst = worst.max((p[0] - s.q[0]).abs()).max((p[1] - s.q[1]).abs());
+        }
+        k += 1;
+        Ok::<(), std::convert::Infallible>(())
+    };
+    let r = match kind {
+        ScalarKind::F32 => {
+            crate::simulate::simulate_each::<f32, _>(sc, &Params::default(), &cfg, None, check)
+        }
+        ScalarKind::I8F24 => {
+            crate::simulate::simulate_each::<I8F24, _>(sc, &Params::default(), &cfg, None, check)
+        }
+    };
+    r.map_err(|e| match e {
+        crate::simulate::Stopped::Sim(e) => PilError::Scenario(e.to_string()),
+        crate::simulate::Stopped::Recorder(never) => match never {},
+    })?;
+    Ok(worst)
 }
 
 /// Where a PIL log goes by default: `runs/SCENARIO-pil-SCALAR.mcap`.
