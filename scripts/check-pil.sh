@@ -11,7 +11,8 @@
 #     policy tracking again, and from 1 s after the link returned the angles within 0.5° of the
 #     undisturbed in-process loop;
 #   - bad input on the host: QEMU missing, a firmware that never answers, a missing serial port:
-#     one line on standard error and a non-zero exit within 3 s.
+#     one line on standard error and a non-zero exit within 3 s; Ctrl-C mid-run: exit 130, no
+#     log left, and no QEMU left by any run.
 # Negative control: the same lockstep check with 0.1 % of the frames dropped must fail (a
 # dropped frame changes the trajectory, so the comparison can see a difference).
 # Installs what it needs (QEMU, the Rust targets) as scripts/check-firmware.sh does.
@@ -37,8 +38,8 @@ for t in "${targets[@]}"; do
   (cd "$fw" && cargo build --quiet --release --features target --bin pil --target "$t" \
     --target-dir target/pil)
 done
-m4f="$fw/target/pil/thumbv7em-none-eabihf/release/pil"
-m0="$fw/target/pil/thumbv6m-none-eabi/release/pil"
+m4f="$PWD/$fw/target/pil/thumbv7em-none-eabihf/release/pil"
+m0="$PWD/$fw/target/pil/thumbv6m-none-eabi/release/pil"
 cargo build --quiet --release -p ce150-sim
 sim=target/release/ce150-sim
 fail=0
@@ -126,14 +127,80 @@ expect_fail "QEMU missing" env CE150_QEMU=ce150-no-such-qemu "$sim" pil nominal 
 (cd "$fw" && cargo build --quiet --release --features target --bin closed-loop \
   --target thumbv6m-none-eabi --target-dir target/pil)
 expect_fail "firmware that never answers" "$sim" pil nominal --no-log \
-  --qemu "$fw/target/pil/thumbv6m-none-eabi/release/closed-loop"
+  --qemu "$PWD/$fw/target/pil/thumbv6m-none-eabi/release/closed-loop"
 expect_fail "missing serial port" "$sim" pil nominal --no-log --port /dev/ce150-no-such-port
 expect_fail "not a firmware" "$sim" pil nominal --no-log --qemu Cargo.toml
+# Ctrl-C mid-run: exit 130 as `run`, no log and no temporary left, QEMU gone.
+rm -f "$out/interrupted.mcap"
+"$sim" pil nominal --qemu "$m0" --out "$out/interrupted.mcap" > /dev/null 2> "$out/int.err" &
+pid=$!
+sleep 3
+kill -INT "$pid"
+status=0
+wait "$pid" || status=$?
+if [ "$status" != 130 ] || compgen -G "$out/*interrupted*" >/dev/null; then
+  echo "pil: Ctrl-C: exit $status (want 130), files: $(ls "$out" | grep interrupted || true)" >&2
+  cat "$out/int.err" >&2
+  fail=1
+else
+  echo "pil: Ctrl-C: $(cat "$out/int.err")"
+fi
 # No QEMU left behind by any of the runs above.
-if pgrep -f "qemu-system-arm.*$fw/target/pil" >/dev/null; then
+if pgrep -f "qemu-system-arm.*$PWD/$fw/target/pil" >/dev/null; then
   echo "pil: a QEMU was left running" >&2
   fail=1
 fi
+
+# The link's cost on the M0 (issue target: encode + decode + CRC ≤ 500 instructions a sample),
+# counted as the controller step is: QEMU's execution trace of the decoding and encoding calls
+# and what they call (firmware_report.py's ranges, firmware_trace.py's count), over 300
+# samples, without -icount (which may cut blocks short). The target is missed (2026-12-15:
+# 1 410 decoding a measurement frame + 1 343 encoding a command frame); what is asserted is a
+# regression bound 5 % above that sum. Not counted: the receive loop's copy of each byte.
+rustup component add llvm-tools >/dev/null 2>&1 || true
+tools="$(rustc --print sysroot)/lib/rustlib/$(rustc -vV | sed -n 's/^host: //p')/bin"
+: > "$out/link.ranges"
+for f in decode encode; do
+  python3 scripts/firmware_report.py "$tools/llvm-objdump" "$tools/llvm-nm" "$m0" \
+    --root "ce150_link_$f" --ranges "$out/link-$f.ranges" > "$out/link-$f.report.txt" || fail=1
+  cat "$out/link-$f.ranges" >> "$out/link.ranges"
+done
+sort -u -o "$out/link.ranges" "$out/link.ranges"
+cat > "$out/qemu-trace.sh" <<WRAP
+#!/usr/bin/env bash
+# qemu-system-arm as ce150-sim starts it, without -icount, with the execution trace.
+args=()
+skip=0
+for a in "\$@"; do
+  if [ "\$skip" = 1 ]; then skip=0; continue; fi
+  if [ "\$a" = -icount ]; then skip=1; continue; fi
+  args+=("\$a")
+done
+exec qemu-system-arm "\${args[@]}" -d in_asm,exec,nochain \
+  -dfilter "$(cut -d' ' -f1 "$out/link.ranges" | paste -sd, -)" -D "$PWD/$out/link.trace"
+WRAP
+chmod +x "$out/qemu-trace.sh"
+CE150_QEMU="$PWD/$out/qemu-trace.sh" "$sim" pil nominal --duration 0.3 --qemu "$m0" --no-log \
+  > "$out/link-trace-run.txt" || fail=1
+for f in decode encode; do
+  python3 scripts/firmware_trace.py "$out/link.ranges" "$out/link.trace" "ce150_link_$f" 300 \
+    > "$out/link-$f.trace.txt" || fail=1
+done
+rm -f "$out/link.trace"
+python3 - "$out/link-decode.trace.txt" "$out/link-encode.trace.txt" <<'PY' || fail=1
+import re, sys
+# The first 300 calls of each are the samples' (then the stop); the handshake's come first in
+# the decoder's (hello, start) and the encoder's (two ready frames): firmware_trace.py's
+# "loop" is the first 300 calls, so its mean includes them (2 of 300).
+mean = [float(re.search(r"loop_mean=([0-9.]+)", open(p).read()).group(1)) for p in sys.argv[1:]]
+total = sum(mean)
+target, bound = 500, 2891
+verdict = "met" if total <= target else f"MISSED by {total - target:g}"
+print(f"pil: M0 link cost per sample: decode {mean[0]:g} + encode {mean[1]:g} = {total:g} instructions, target {target}: {verdict}")
+if total > bound:
+    print(f"pil: bound exceeded: link cost {total:g} > {bound}", file=sys.stderr)
+    sys.exit(1)
+PY
 
 # Negative control: 0.1 % of the frames dropped must break the bit-for-bit check.
 if "$sim" pil nominal --duration 5 --qemu "$m0" --drop 0.1% --check-in-process --no-log \

@@ -39,6 +39,9 @@ bash scripts/check-no-std.sh
 echo "== firmware under QEMU"
 bash scripts/check-firmware.sh
 
+echo "== processor in the loop under QEMU"
+bash scripts/check-pil.sh
+
 echo "== fuzz (libFuzzer, 15 s per target, after its negative control)"
 bash scripts/fuzz.sh
 

@@ -316,7 +316,12 @@ impl Qemu {
             .set_nonblocking(true)
             .map_err(|e| PilError::Io(format!("cannot listen on the loopback: {e}")))?;
         let (m, cpu) = machine.qemu();
-        let mut child = Process::new(qemu)
+        let mut command = Process::new(qemu);
+        // Its own process group: a Ctrl-C in the terminal reaches this process alone, which
+        // then stops the run as `run` does and kills QEMU itself.
+        #[cfg(unix)]
+        std::os::unix::process::CommandExt::process_group(&mut command, 0);
+        let mut child = command
             .args([
                 "-machine", m, "-cpu", cpu, "-display", "none", "-monitor", "none",
             ])
