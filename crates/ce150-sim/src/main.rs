@@ -663,6 +663,19 @@ fn cmd_pil(o: &Opts) -> Result<(), Failure> {
     };
     sc.validate(&Params::default())
         .map_err(|e| Usage(e.to_string()))?;
+    let machine = match (o.value("--qemu"), o.value("--port")) {
+        (Some(_), Some(_)) => return Err(Usage("--qemu and --port exclude each other".into())),
+        (None, None) => {
+            return Err(Usage(format!(
+                "pil needs --qemu FIRMWARE.elf or --port DEVICE{SEE_HELP}"
+            )));
+        }
+        (Some(elf), None) => {
+            Some(pil::Machine::of_elf(Path::new(elf)).map_err(|e| Usage(e.to_string()))?)
+        }
+        (None, Some(_)) => None,
+    };
+    let baud = o.parsed("--baud", 115_200u32, "a baud rate")?;
     let file = if o.flag("--no-log") {
         None
     } else if let Some(p) = o.value("--out") {
@@ -680,15 +693,8 @@ fn cmd_pil(o: &Opts) -> Result<(), Failure> {
     // The target: QEMU (killed when `qemu` drops, on every way out) or a serial port.
     let mut qemu = None;
     let mut port = None;
-    match (o.value("--qemu"), o.value("--port")) {
-        (Some(_), Some(_)) => return Err(Usage("--qemu and --port exclude each other".into())),
-        (None, None) => {
-            return Err(Usage(format!(
-                "pil needs --qemu FIRMWARE.elf or --port DEVICE{SEE_HELP}"
-            )));
-        }
-        (Some(elf), None) => {
-            let machine = pil::Machine::of_elf(Path::new(elf)).map_err(|e| Usage(e.to_string()))?;
+    match (o.value("--qemu"), o.value("--port"), machine) {
+        (Some(elf), _, Some(machine)) => {
             let program =
                 std::env::var("CE150_QEMU").unwrap_or_else(|_| "qemu-system-arm".to_string());
             qemu = Some(
@@ -696,10 +702,10 @@ fn cmd_pil(o: &Opts) -> Result<(), Failure> {
                     .map_err(|e| Runtime(e.to_string()))?,
             );
         }
-        (None, Some(dev)) => {
-            let baud = o.parsed("--baud", 115_200u32, "a baud rate")?;
+        (_, Some(dev), _) => {
             port = Some(pil::open_port(dev, baud).map_err(|e| Runtime(e.to_string()))?);
         }
+        _ => return Err(Usage(format!("pil needs --qemu or --port{SEE_HELP}"))),
     }
     let transport: &mut dyn pil::Transport = match (&mut qemu, &mut port) {
         (Some(q), _) => &mut q.stream,

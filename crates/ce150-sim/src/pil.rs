@@ -260,14 +260,19 @@ impl Machine {
     /// The machine for an ELF: hard-float (the M4F build) or not (the M0). Reads the header
     /// only.
     pub fn of_elf(path: &Path) -> Result<Self, PilError> {
-        let mut head = [0u8; 52];
+        let mut head = Vec::with_capacity(52);
         let shown = path.display().to_string();
         let name = crate::file::one_line(&shown);
         std::fs::File::open(path)
-            .and_then(|mut f| f.read_exact(&mut head))
+            .and_then(|f| f.take(52).read_to_end(&mut head))
             .map_err(|e| PilError::Io(format!("cannot read firmware {name}: {e}")))?;
         // ELF32, little-endian, ARM (machine 40).
-        if head[..4] != *b"\x7fELF" || head[4] != 1 || head[5] != 1 || head[18] != 40 {
+        if head.len() < 52
+            || head[..4] != *b"\x7fELF"
+            || head[4] != 1
+            || head[5] != 1
+            || head[18] != 40
+        {
             return Err(PilError::Io(format!(
                 "{name} is not a 32-bit ARM ELF firmware"
             )));
