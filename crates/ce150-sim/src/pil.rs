@@ -143,10 +143,13 @@ pub struct LinkStats {
     pub rtt_max: f64,
     /// Target steps longer than the sample time (from the commands' flags).
     pub deadline_misses: u64,
+    /// With `realtime`: samples started more than a sample time after they were due (the link
+    /// or the target too slow for the pace).
+    pub late: u64,
 }
 
 /// The fields of the `/link` topic and of the printed statistics, defined once.
-pub const LINK_FIELDS: [&str; 9] = [
+pub const LINK_FIELDS: [&str; 10] = [
     "sent",
     "received",
     "injected_drops",
@@ -156,6 +159,7 @@ pub const LINK_FIELDS: [&str; 9] = [
     "rtt_mean_us",
     "rtt_max_us",
     "deadline_misses",
+    "late",
 ];
 
 impl LinkStats {
@@ -175,6 +179,7 @@ impl LinkStats {
             },
             1e6 * self.rtt_max,
             self.deadline_misses as f64,
+            self.late as f64,
         ]
     }
 
@@ -588,8 +593,11 @@ fn run_as<S: Word, T: Transport + ?Sized>(
         }
         if opts.realtime {
             let due = started + Duration::from_secs_f64(k as f64 * sc.dt);
-            if let Some(wait) = due.checked_duration_since(Instant::now()) {
+            let now = Instant::now();
+            if let Some(wait) = due.checked_duration_since(now) {
                 std::thread::sleep(wait);
+            } else if now.duration_since(due).as_secs_f64() > sc.dt {
+                stats.late += 1;
             }
         }
         let t = k as f64 * sc.dt;
