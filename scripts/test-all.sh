@@ -41,6 +41,8 @@ bash scripts/check-firmware.sh
 
 echo "== C API: header, host C test under sanitizers, C example under QEMU"
 bash scripts/check-ffi.sh
+echo "== processor in the loop under QEMU"
+bash scripts/check-pil.sh
 
 echo "== fuzz (libFuzzer, 15 s per target, after its negative control)"
 bash scripts/fuzz.sh

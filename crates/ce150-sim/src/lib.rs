@@ -9,6 +9,7 @@ pub mod log;
 pub mod metrics;
 pub mod output;
 pub mod param_file;
+pub mod pil;
 pub mod report;
 pub mod rng;
 pub mod run;
