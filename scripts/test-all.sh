@@ -41,6 +41,7 @@ bash scripts/check-firmware.sh
 
 echo "== C API: header, host C test under sanitizers, C example under QEMU"
 bash scripts/check-ffi.sh
+
 echo "== processor in the loop under QEMU"
 bash scripts/check-pil.sh
 

@@ -802,8 +802,10 @@ fn cmd_pil(o: &Opts) -> Result<(), Failure> {
     let mut acc = ce150_sim::metrics::accumulators(&sc);
     let mut trajectory: Vec<[f64; 4]> = Vec::new();
     let keep = o.flag("--check-in-process") || opts.stall.is_some();
-    let nominal = Params::default();
-    let plant = sc.plant_params(&nominal);
+    // As `run` logs them: the controller's model (the scenario's `model`, else the published
+    // parameters) and the plant's.
+    let nominal = sc.model_params(&Params::default());
+    let plant = sc.plant_params(&Params::default());
     let mut file = file;
     let log_target = file
         .as_ref()
