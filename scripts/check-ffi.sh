@@ -13,7 +13,7 @@
 #      firmware's: the target is 5 % above it; a target missed stays printed as missed, and what
 #      is asserted then is a regression bound 5 % above the figure measured when it was missed.
 # Installs what it needs (Debian's gcc-arm-none-eabi, libnewlib-arm-none-eabi, qemu-system-arm;
-# the rustup targets; cbindgen from crates.io into target/tools).
+# the rustup targets; cbindgen with `cargo install` into target/tools).
 #
 # usage: scripts/check-ffi.sh [--bless]   (--bless writes the generated header to include/)
 #

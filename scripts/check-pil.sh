@@ -54,7 +54,7 @@ p2=$!
 wait $p1 || fail=1
 wait $p2 || fail=1
 for t in m4f m0; do
-  grep -E "^link|^in-process|^log|error" "$out/lockstep-$t.txt" | sed "s/^/pil: $t: /"
+  { grep -E "^link|^in-process|^log|error" "$out/lockstep-$t.txt" || true; } | sed "s/^/pil: $t: /"
   grep -q "in-process check: identical" "$out/lockstep-$t.txt" || {
     echo "pil: $t: lockstep run is not the in-process loop bit for bit" >&2
     cat "$out/lockstep-$t.txt" >&2
@@ -72,7 +72,7 @@ done
 wait %1 || fail=1
 wait %2 || fail=1
 for t in m4f m0; do
-  grep -E "^link|^stall|error" "$out/faults-$t.txt" | sed "s/^/pil: $t faults: /"
+  { grep -E "^link|^stall|error" "$out/faults-$t.txt" || true; } | sed "s/^/pil: $t faults: /"
   python3 - "$out/faults-$t.txt" "$out/faults-$t.mcap" "$t" <<'PY' || fail=1
 import json, re, sys
 text = open(sys.argv[1]).read()
@@ -114,8 +114,9 @@ expect_fail() { # what, then the command
   "$@" > "$out/bad.out" 2> "$out/bad.err" || status=$?
   local lines
   lines=$(wc -l < "$out/bad.err")
-  if [ "$status" = 0 ] || [ "$lines" != 1 ] || [ $((SECONDS - t0)) -gt 3 ]; then
-    echo "pil: $what: exit $status, $lines lines, $((SECONDS - t0)) s (want non-zero, 1 line, ≤ 3 s)" >&2
+  # The host gives up after 2 s; the bound leaves room for a loaded machine starting QEMU.
+  if [ "$status" = 0 ] || [ "$lines" != 1 ] || [ $((SECONDS - t0)) -gt 8 ]; then
+    echo "pil: $what: exit $status, $lines lines, $((SECONDS - t0)) s (want non-zero, 1 line, ≤ 8 s)" >&2
     cat "$out/bad.err" >&2
     fail=1
   else

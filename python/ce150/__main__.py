@@ -10,6 +10,7 @@ from typing import List
 
 import ce150
 from ce150 import plot
+from ce150._files import write_atomic
 
 
 def figures(outdir: str) -> List[str]:
@@ -27,9 +28,7 @@ def figures(outdir: str) -> List[str]:
             figs[f"{name}-sweep.png"] = plot.sweep_distribution(ce150.sweep(name, 200, 0.3, seed=0))
         for fname, fig in figs.items():
             path = os.path.join(outdir, fname)
-            tmp = os.path.join(outdir, f".{fname}.tmp")
-            fig.savefig(tmp, dpi=90, format="png")
-            os.replace(tmp, path)
+            write_atomic(path, lambda tmp, fig=fig: fig.savefig(tmp, dpi=90, format="png"))
             written.append(path)
     return written
 

@@ -10,6 +10,7 @@ from typing import List
 import numpy as np
 
 from ce150 import loops
+from ce150._files import write_atomic
 
 DEG = math.pi / 180.0
 #: Table rows, degrees; the figure's grid is every 5°.
@@ -65,10 +66,12 @@ def write(outdir: str) -> List[str]:
     os.makedirs(outdir, exist_ok=True)
     text = table() + "\n" + best_pid_line()
     md = os.path.join(outdir, "loops.md")
-    tmp = os.path.join(outdir, ".loops.md.tmp")
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(text)
-    os.replace(tmp, md)
+
+    def put_text(tmp: str) -> None:
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)
+
+    write_atomic(md, put_text)
 
     grid = np.arange(-45, 46, 5)
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -85,8 +88,8 @@ def write(outdir: str) -> List[str]:
     ax.legend(fontsize=8)
     fig.tight_layout()
     png = os.path.join(outdir, "loops-poles.png")
-    tmp = os.path.join(outdir, ".loops-poles.png.tmp")
-    fig.savefig(tmp, dpi=90, format="png")
-    os.replace(tmp, png)
-    plt.close(fig)
+    try:
+        write_atomic(png, lambda tmp: fig.savefig(tmp, dpi=90, format="png"))
+    finally:
+        plt.close(fig)
     return [md, png]

@@ -72,8 +72,10 @@ def test_lqi_design_solves_the_riccati_equation_and_places_its_poles():
     d = lqi.design(30 * DEG)
     # The gain from an independent solver of the same Riccati equation.
     p = scipy.linalg.solve_continuous_are(d.a, d.b, lqi.DEFAULT_Q, lqi.DEFAULT_R)
-    np.testing.assert_allclose(d.gain, np.linalg.solve(lqi.DEFAULT_R, d.b.T @ p), rtol=1e-6)
-    closed = np.linalg.eigvals(d.a - d.b @ d.gain)
+    k = np.linalg.solve(lqi.DEFAULT_R, d.b.T @ p)
+    np.testing.assert_allclose(d.gain, k, rtol=1e-6)
+    # The designed poles against those of the loop closed with the independent gain.
+    closed = np.linalg.eigvals(d.a - d.b @ k)
     np.testing.assert_allclose(np.sort_complex(closed), np.sort_complex(d.poles), rtol=1e-8)
     assert np.max(closed.real) < 0  # stabilises the +1.9 s⁻¹ pole at +30°
     with pytest.raises(ValueError, match="r: must be positive definite"):

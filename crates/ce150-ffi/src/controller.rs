@@ -463,13 +463,15 @@ unsafe fn step<F: Flavour, OC, OS, const INTERNALS: bool>(
     let c = ctl.cast::<Block<Controller<F::S>>>();
     let s = st.cast::<Block<ControllerState<F::S>>>();
     // SAFETY: both non-null and aligned (above) and, by the caller's contract, readable for
-    // their opaque type's size, which holds the block (asserted in `storage`). The magic words
-    // and the state's `bool` are read as plain integers (every bit pattern is one), no
-    // reference formed, before anything else of either block is trusted.
+    // at least a block header, which every kind of block starts with (asserted in `storage`).
+    // The magic words and the state's `bool` are read as plain integers (every bit pattern is
+    // one), no reference formed, before anything else of either block is trusted; the `bool`
+    // only once the state's magic word says the block is of this kind and so this long (`&&`:
+    // a smaller block of another kind, cast by the caller, is refused without reading past it).
     let valid = unsafe {
         (storage::magic(c) == storage::magic_of(F::CONTROLLER))
-            & (storage::magic(s) == storage::magic_of(F::STATE))
-            & ((&raw const (*s).body.cut).cast::<u8>().read() <= 1)
+            & ((storage::magic(s) == storage::magic_of(F::STATE))
+                && (&raw const (*s).body.cut).cast::<u8>().read() <= 1)
     };
     if !valid {
         // SAFETY: the caller's contracts.

@@ -12,8 +12,9 @@
  * usage: host GOLDEN_CSV */
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include "ce150.h"
 
@@ -309,6 +310,26 @@ static void bad_inputs(void) {
     EXPECT(ce150_f32_step((const ce150_f32_controller *)(const void *)&cfg, &st, 0, 0, 0, 0,
                           &out),
            CE150_ERR_NOT_INITIALISED, NULL);
+  }
+  {
+    /* A smaller block of another kind cast to a bigger one: an f32 state at the very end of a
+     * page whose next page is inaccessible (the library is not instrumented by the sanitizers,
+     * so a read past the block must fault to be seen), handed to the f64 step. */
+    ce150_config c64cfg;
+    ce150_f64_controller c64;
+    ce150_f64_output o64;
+    long page = sysconf(_SC_PAGESIZE);
+    char *pages = mmap(NULL, 2 * (size_t)page, PROT_READ | PROT_WRITE,
+                       MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    CHECK(pages != MAP_FAILED, "mmap");
+    CHECK(mprotect(pages + page, (size_t)page, PROT_NONE) == 0, "mprotect");
+    ce150_f32_state *small = (ce150_f32_state *)(void *)(pages + page - sizeof *small);
+    memcpy(small, &st, sizeof *small);
+    config(&c64cfg, "actuator-aware");
+    EXPECT(ce150_f64_new(&c64, sizeof c64, &c64cfg, 1e-3, err), CE150_OK, NULL);
+    EXPECT(ce150_f64_step(&c64, (ce150_f64_state *)(void *)small, 0, 0, 0, 0, &o64),
+           CE150_ERR_NOT_INITIALISED, NULL);
+    munmap(pages, 2 * (size_t)page);
   }
   /* Non-finite measurements are bridged, references held: finite commands, a status. */
   for (int k = 0; k < 10; k++) {

@@ -5,8 +5,8 @@
 use ce150_core::plant::{PHI, PHI_DOT, PSI, PSI_DOT};
 use ce150_core::{Params, Plant, PlantState};
 use ce150_sim::Scenario;
-use ce150_sim::rng::Rng;
 use ce150_sim::scenario::{DisturbanceSignal, Initial};
+use ce150_sim::simulate::Sensors;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
@@ -26,7 +26,7 @@ pub struct PyEpisode {
     plant: Plant<f64>,
     x: PlantState<f64>,
     signal: DisturbanceSignal,
-    noise: Rng,
+    sensors: Sensors,
     k: usize,
     n: usize,
     velocities: bool,
@@ -44,18 +44,9 @@ impl PyEpisode {
 
     fn observation<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let t = self.k as f64 * self.sc.dt;
-        let (qz, sd) = (self.sc.sensor.quantization, self.sc.sensor.noise_std);
         let mut obs = [0.0; 6];
-        for (i, q) in [PSI, PHI].into_iter().enumerate() {
-            let mut y = self.x[q];
-            if qz > 0.0 {
-                y = (y / qz).round() * qz;
-            }
-            if sd > 0.0 {
-                y += sd * self.noise.normal();
-            }
-            obs[i] = y;
-        }
+        let measured = self.sensors.measure(t, [self.x[PSI], self.x[PHI]]);
+        obs[..2].copy_from_slice(&measured);
         let r = self.sc.reference_at(t);
         obs[2] = r[0];
         obs[3] = r[1];
@@ -92,14 +83,14 @@ impl PyEpisode {
         }
         let plant = Plant::new(sc.plant_params(&nominal)).map_err(errors::config)?;
         let signal = DisturbanceSignal::new(&sc);
-        let noise = Rng::new(sc.sensor.seed);
+        let sensors = Sensors::new(&sc);
         let n = sc.samples();
         let mut ep = Self {
             x: PlantState::zeros(),
             sc,
             plant,
             signal,
-            noise,
+            sensors,
             k: 0,
             n,
             velocities,
@@ -138,9 +129,7 @@ impl PyEpisode {
     /// stream goes on. Returns the first observation.
     #[pyo3(signature = (seed = None))]
     fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> Bound<'py, PyArray1<f64>> {
-        if let Some(s) = seed {
-            self.noise = Rng::new(s);
-        }
+        self.sensors.restart(seed);
         self.signal = DisturbanceSignal::new(&self.sc);
         self.k = 0;
         self.x = self.initial_state();

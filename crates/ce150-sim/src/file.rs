@@ -170,30 +170,73 @@ struct FileSensor {
 /// what could exhaust memory.
 pub const MAX_FILE_BYTES: u64 = 4 << 20;
 
-/// Reads a scenario file: a regular file (a FIFO or device is refused before it is opened, so
-/// nothing blocks and nothing is read without bound) of at most [`MAX_FILE_BYTES`].
-pub fn load(path: &Path) -> Result<Scenario, FileError> {
+/// Why [`read_bounded`] read nothing.
+#[derive(Debug)]
+pub enum ReadError {
+    /// The file could not be opened or read.
+    Io(std::io::Error),
+    /// A FIFO, a device, a directory: nothing that may block or never end is read.
+    NotRegular,
+    /// Larger than the bound.
+    TooLarge,
+}
+
+impl std::fmt::Display for ReadError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReadError::Io(e) => write!(f, "cannot read: {e}"),
+            ReadError::NotRegular => f.write_str("not a regular file"),
+            ReadError::TooLarge => f.write_str("too large"),
+        }
+    }
+}
+
+/// Reads an untrusted input file of at most `max` bytes, which must be a regular file: refused
+/// before it is opened if it is not one, and checked again on the open descriptor (opened
+/// without blocking), so that a FIFO swapped in between cannot block the read.
+pub fn read_bounded(path: &Path, max: u64) -> Result<Vec<u8>, ReadError> {
     use std::io::Read as _;
+    use std::os::unix::fs::OpenOptionsExt as _;
+    if !std::fs::metadata(path).map_err(ReadError::Io)?.is_file() {
+        return Err(ReadError::NotRegular);
+    }
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(nix::fcntl::OFlag::O_NONBLOCK.bits())
+        .open(path)
+        .map_err(ReadError::Io)?;
+    if !file.metadata().map_err(ReadError::Io)?.is_file() {
+        return Err(ReadError::NotRegular);
+    }
+    let mut bytes = Vec::new();
+    file.take(max + 1)
+        .read_to_end(&mut bytes)
+        .map_err(ReadError::Io)?;
+    if bytes.len() as u64 > max {
+        return Err(ReadError::TooLarge);
+    }
+    Ok(bytes)
+}
+
+/// Reads a scenario file: a regular file (see [`read_bounded`]) of at most
+/// [`MAX_FILE_BYTES`].
+pub fn load(path: &Path) -> Result<Scenario, FileError> {
     let name = path.display().to_string();
     let fail = |message: String| FileError {
         file: name.clone(),
         position: None,
         message,
     };
-    let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
-    if !meta.is_file() {
-        return Err(fail("not a regular file".into()));
-    }
-    let mut src = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(MAX_FILE_BYTES + 1).read_to_end(&mut src))
-        .map_err(|e| fail(format!("cannot read: {e}")))?;
-    if src.len() as u64 > MAX_FILE_BYTES {
-        return Err(fail(format!(
-            "larger than {} MiB; not a scenario file",
-            MAX_FILE_BYTES >> 20
-        )));
-    }
+    let src = match read_bounded(path, MAX_FILE_BYTES) {
+        Ok(src) => src,
+        Err(ReadError::TooLarge) => {
+            return Err(fail(format!(
+                "larger than {} MiB; not a scenario file",
+                MAX_FILE_BYTES >> 20
+            )));
+        }
+        Err(e) => return Err(fail(e.to_string())),
+    };
     let src = String::from_utf8(src).map_err(|e| FileError {
         file: name.clone(),
         position: None,

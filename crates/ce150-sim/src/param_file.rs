@@ -17,7 +17,7 @@ use crate::file::FileError;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ParamSet {
     /// The values set, by field.
-    pub values: [Option<f64>; 23],
+    pub values: [Option<f64>; Params::FIELDS.len()],
 }
 
 impl ParamSet {
@@ -99,24 +99,19 @@ pub const MAX_BYTES: u64 = 1 << 20;
 
 /// Reads and parses a parameter file (a regular file of at most [`MAX_BYTES`]).
 pub fn load(path: &Path) -> Result<ParamSet, FileError> {
-    use std::io::Read as _;
     let name = path.display().to_string();
     let fail = |message: String| FileError {
         file: name.clone(),
         position: None,
         message,
     };
-    let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
-    if !meta.is_file() {
-        return Err(fail("not a regular file".into()));
-    }
-    let mut src = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(MAX_BYTES + 1).read_to_end(&mut src))
-        .map_err(|e| fail(format!("cannot read: {e}")))?;
-    if src.len() as u64 > MAX_BYTES {
-        return Err(fail("larger than 1 MiB; not a parameter file".into()));
-    }
+    let src = match crate::file::read_bounded(path, MAX_BYTES) {
+        Ok(src) => src,
+        Err(crate::file::ReadError::TooLarge) => {
+            return Err(fail("larger than 1 MiB; not a parameter file".into()));
+        }
+        Err(e) => return Err(fail(e.to_string())),
+    };
     let src = String::from_utf8(src).map_err(|_| fail("not UTF-8 text".into()))?;
     parse(&src, &name)
 }

@@ -15,7 +15,7 @@
 
 use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command as Process, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -358,6 +358,13 @@ impl Qemu {
                 Ok((stream, _)) => {
                     let _ = stream.set_nodelay(true);
                     let _ = stream.set_nonblocking(false);
+                    // Drained from here on: a QEMU that writes warnings must never block on a
+                    // full pipe in the middle of a run.
+                    if let Some(mut err) = child.stderr.take() {
+                        let _ = std::thread::Builder::new()
+                            .name("qemu-stderr".into())
+                            .spawn(move || std::io::copy(&mut err, &mut std::io::sink()));
+                    }
                     return Ok(Self { child, stream });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {}
@@ -812,7 +819,13 @@ pub fn deviation_after(
         if let Some(p) = pil.get(k)
             && s.t >= since
         {
-            worst = worst.max((p[0] - s.q[0]).abs()).max((p[1] - s.q[1]).abs());
+            // `f64::max` ignores a NaN: a diverged run must count as infinitely far off.
+            let d = (p[0] - s.q[0]).abs().max((p[1] - s.q[1]).abs());
+            worst = if d.is_nan() {
+                f64::INFINITY
+            } else {
+                worst.max(d)
+            };
         }
         k += 1;
         Ok::<(), std::convert::Infallible>(())
@@ -829,10 +842,9 @@ pub fn deviation_after(
         crate::simulate::Stopped::Sim(e) => PilError::Scenario(e.to_string()),
         crate::simulate::Stopped::Recorder(never) => match never {},
     })?;
+    // A PIL run that ended early has not been compared after its end: as far off as can be.
+    if pil.len() != k {
+        return Ok(f64::INFINITY);
+    }
     Ok(worst)
-}
-
-/// Where a PIL log goes by default: `runs/SCENARIO-pil-SCALAR.mcap`.
-pub fn default_stem(scenario: &str, kind: ScalarKind) -> PathBuf {
-    PathBuf::from(format!("{scenario}-pil-{}", kind.name()))
 }

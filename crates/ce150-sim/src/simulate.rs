@@ -196,8 +196,8 @@ pub fn simulate_each<S: Scalar, E>(
 /// What the sensors report: the true (elevation, azimuth) quantised, with noise, and with the
 /// scenario's sensor faults (a NaN reading, a stuck one). The same draws in the same order
 /// wherever a run is made (in process or with the controller on a target).
-pub struct Sensors<'a> {
-    faults: &'a [crate::scenario::SensorFault],
+pub struct Sensors {
+    faults: Vec<crate::scenario::SensorFault>,
     noise: Rng,
     quantization: f64,
     noise_std: f64,
@@ -205,16 +205,25 @@ pub struct Sensors<'a> {
     held: [f64; 2],
 }
 
-impl<'a> Sensors<'a> {
+impl Sensors {
     /// The sensors of `sc`.
-    pub fn new(sc: &'a Scenario) -> Self {
+    pub fn new(sc: &Scenario) -> Self {
         Self {
-            faults: &sc.faults,
+            faults: sc.faults.clone(),
             noise: Rng::new(sc.sensor.seed),
             quantization: sc.sensor.quantization,
             noise_std: sc.sensor.noise_std,
             held: [f64::NAN; 2],
         }
+    }
+
+    /// Back to the start of a run, the noise stream reseeded with `seed` if given (otherwise it
+    /// goes on).
+    pub fn restart(&mut self, seed: Option<u64>) {
+        if let Some(s) = seed {
+            self.noise = Rng::new(s);
+        }
+        self.held = [f64::NAN; 2];
     }
 
     /// The measurement at time `t` (s) of the true angles `q` (rad).

@@ -225,7 +225,9 @@ fn a_target_that_never_answers_is_an_error_naming_what_was_awaited() {
     let e = r.unwrap_err();
     assert!(matches!(e, PilError::NoAnswer(_)), "{e}");
     assert!(e.to_string().contains("hello"), "{e}");
-    assert!(t.elapsed() < Duration::from_secs(2));
+    // Liveness, not speed: the 200 ms answer timeout must end the run, not a hang (the bound
+    // is loose so that a loaded machine cannot fail it).
+    assert!(t.elapsed() < Duration::from_secs(30));
 }
 
 #[test]

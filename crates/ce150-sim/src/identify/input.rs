@@ -1,7 +1,6 @@
 //! Identification logs in: CSV (`t,u1,u2,psi,phi`, extra columns ignored) and the MCAP logs the
 //! simulator writes, read with a bound on their size and checked row by row.
 
-use std::io::Read as _;
 use std::path::Path;
 
 use crate::file::one_line;
@@ -11,6 +10,9 @@ pub const MAX_LOG_BYTES: u64 = 512 << 20;
 
 /// Fewest samples a log may have.
 pub const MIN_SAMPLES: usize = 100;
+/// The most samples a log may hold (4.6 h at 1 kHz): a compressed MCAP file far smaller than
+/// [`MAX_LOG_BYTES`] can expand to more messages than memory holds.
+pub const MAX_SAMPLES: usize = 1 << 24;
 
 /// Largest deviation of a time step from the log's mean step, as a fraction of it (timestamps
 /// exported with six decimals at 1 kHz are within 0.1 %).
@@ -70,23 +72,14 @@ fn fail(file: &str, row: Option<usize>, message: impl Into<String>) -> LogInputE
 
 /// Reads a regular file of at most [`MAX_LOG_BYTES`].
 fn read_bounded(path: &Path, name: &str) -> Result<Vec<u8>, LogInputError> {
-    let meta =
-        std::fs::metadata(path).map_err(|e| fail(name, None, format!("cannot read: {e}")))?;
-    if !meta.is_file() {
-        return Err(fail(name, None, "not a regular file"));
-    }
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(MAX_LOG_BYTES + 1).read_to_end(&mut bytes))
-        .map_err(|e| fail(name, None, format!("cannot read: {e}")))?;
-    if bytes.len() as u64 > MAX_LOG_BYTES {
-        return Err(fail(
+    crate::file::read_bounded(path, MAX_LOG_BYTES).map_err(|e| match e {
+        crate::file::ReadError::TooLarge => fail(
             name,
             None,
             format!("larger than {} MiB", MAX_LOG_BYTES >> 20),
-        ));
-    }
-    Ok(bytes)
+        ),
+        e => fail(name, None, e.to_string()),
+    })
 }
 
 /// Reads a log: MCAP if the file starts with the MCAP magic, CSV otherwise; then [`IdLog::new`]'s
@@ -167,6 +160,13 @@ pub fn parse_csv(text: &str, name: &str) -> Result<CsvColumns, LogInputError> {
     let mut y = [Vec::new(), Vec::new()];
     for (line_no, line) in lines {
         let row = line_no + 1;
+        if t.len() >= MAX_SAMPLES {
+            return Err(fail(
+                name,
+                Some(row),
+                format!("more than {MAX_SAMPLES} rows"),
+            ));
+        }
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         if fields.len() != cols.len() {
             return Err(fail(
@@ -213,6 +213,13 @@ pub fn parse_mcap(bytes: &[u8], name: &str) -> Result<Columns, LogInputError> {
             _ => continue,
         };
         let row = target.len() + 1;
+        if row > MAX_SAMPLES {
+            return Err(fail(
+                name,
+                None,
+                format!("more than {MAX_SAMPLES} {} messages", m.channel.topic),
+            ));
+        }
         let v: serde_json::Value = serde_json::from_slice(&m.data).map_err(|e| {
             fail(
                 name,

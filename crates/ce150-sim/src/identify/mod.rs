@@ -264,6 +264,7 @@ fn segment_samples(
             "warm-up {warmup} s must not be negative"
         )));
     }
+    // `as` saturates; the sum below must too (a huge `--segment` is a short log, not a panic).
     let n = (segment / dt).round() as usize;
     let w = (warmup / dt).round() as usize;
     if n < 10 {
@@ -271,7 +272,7 @@ fn segment_samples(
             "segment length {segment} s is under ten samples"
         )));
     }
-    if let Some(l) = logs.iter().find(|l| l.len() < n + w) {
+    if let Some(l) = logs.iter().find(|l| l.len() < n.saturating_add(w)) {
         return Err(IdentifyError::Log(LogInputError {
             file: l.name.clone(),
             row: None,

@@ -67,7 +67,13 @@ fn unit(name: &str) -> &'static str {
 /// field, each estimate with its standard error and interval as a comment.
 pub fn toml(id: &Identification, logs: &[String]) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "# CE150 parameters identified from: {}", logs.join(", "));
+    // Log names are the user's paths: one line each, so a newline cannot end the comment.
+    let names: Vec<_> = logs.iter().map(|l| crate::file::one_line(l)).collect();
+    let _ = writeln!(
+        s,
+        "# CE150 parameters identified from: {}",
+        names.join(", ")
+    );
     s.push_str(
         "# As the controller's model:  [controller] model = \"THIS FILE\"\n\
          # As the plant's parameters:   [plant] params = \"THIS FILE\"\n",

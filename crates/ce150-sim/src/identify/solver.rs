@@ -89,28 +89,45 @@ pub struct Solution {
     pub predicted: Vec<Vec<f64>>,
 }
 
-/// Runs `f(i)` for `i` in `0..n` on `threads` threads, results in order.
+/// More workers than this gain nothing on the segment counts a log gives, and a thread count
+/// from the command line must not exhaust the system's.
+const MAX_THREADS: usize = 256;
+
+/// Runs `f(i)` for `i` in `0..n` on `threads` threads (at most [`MAX_THREADS`]), results in
+/// order. A worker the system cannot start leaves its share to the calling thread; a worker's
+/// panic is the caller's (results are never silently dropped and misaligned).
 pub fn par_map<T: Send>(n: usize, threads: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
-    let threads = threads.clamp(1, n.max(1));
+    let threads = threads.clamp(1, n.clamp(1, MAX_THREADS));
     if threads == 1 {
         return (0..n).map(f).collect();
     }
     let chunk = n.div_ceil(threads);
     let f = &f;
+    let part = move |t: usize| {
+        (t * chunk..((t + 1) * chunk).min(n))
+            .map(f)
+            .collect::<Vec<T>>()
+    };
     std::thread::scope(|s| {
-        let handles: Vec<_> = (0..threads)
+        let handles: Vec<_> = (1..threads)
             .map(|t| {
-                s.spawn(move || {
-                    (t * chunk..((t + 1) * chunk).min(n))
-                        .map(f)
-                        .collect::<Vec<T>>()
-                })
+                (
+                    t,
+                    std::thread::Builder::new().spawn_scoped(s, move || part(t)),
+                )
             })
             .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
-            .collect()
+        let mut out = part(0);
+        for (t, h) in handles {
+            match h {
+                Ok(h) => match h.join() {
+                    Ok(v) => out.extend(v),
+                    Err(panic) => std::panic::resume_unwind(panic),
+                },
+                Err(_) => out.extend(part(t)),
+            }
+        }
+        out
     })
 }
 
