@@ -75,71 +75,78 @@ build() { # target
 }
 
 (cd "$fw" && cargo fmt --check)
-echo "firmware: host reference"
-(cd "$fw" && cargo run --quiet --release --features host --bin host) | tee "$out/host.txt"
-
-field() { # file key
-  grep -o "$2=[^ ]*" "$1" | head -1 | cut -d= -f2
-}
-# The M4F's F32 (f32 with the FPU's square root) must be f32 bit for bit.
-if [ "$(grep 'scalar=f32 ' "$out/host.txt" | cut -d' ' -f2)" != "$(grep 'scalar=F32 ' "$out/host.txt" | cut -d' ' -f2)" ]; then
-  echo "firmware: F32 and f32 trajectories differ on the host" >&2; exit 1
-fi
-
+# Every preset the firmware runs (crates/ce150-firmware/src/lib.rs, PRESET), each built with
+# CE150_FIRMWARE_PRESET and checked the same way, its figures under target/firmware/PRESET.
 fail=0
-loop_steps=$(sed -n 's/^pub const STEPS: usize = \([0-9]*\);/\1/p' "$fw/src/lib.rs")
-for t in "${targets[@]}"; do
-  elf=$(build "$t")
-  # Targets (issue #4): instructions per controller step, controller flash, state of both axes.
-  # The fault policy's screening (docs/fault-policy.md) took the M4F and M0 step and the M0
-  # flash past their targets; a target missed stays printed as missed, and what is asserted is
-  # then a regression bound 5 % above the figure measured when it was missed (2026-12-15: M4F
-  # SysTick replay mean 463.7 / traced worst step 487, M0 2 559.2 / 2 631 instructions, M0
-  # flash 8 490 B).
-  if [ "$t" = thumbv7em-none-eabihf ]; then
-    machine="-machine mps2-an386 -cpu cortex-m4"; scalar=F32; flags=""
-    target_instructions=400 max_instructions=487 max_worst=512 target_flash=8192 max_flash=8192
-  else
-    machine="-machine microbit -cpu cortex-m0"; scalar=I8F24; flags="--no-float"
-    target_instructions=2500 max_instructions=2687 max_worst=2763 target_flash=8192 max_flash=8915
+for preset in actuator-aware robust; do
+  export CE150_FIRMWARE_PRESET=$preset
+  pout="$out/$preset"
+  mkdir -p "$pout"
+  echo "firmware: preset $preset"
+  echo "firmware: host reference"
+  (cd "$fw" && cargo run --quiet --release --features host --bin host) | tee "$pout/host.txt"
+
+  field() { # file key
+    grep -o "$2=[^ ]*" "$1" | head -1 | cut -d= -f2
+  }
+  # The M4F's F32 (f32 with the FPU's square root) must be f32 bit for bit.
+  if [ "$(grep 'scalar=f32 ' "$pout/host.txt" | cut -d' ' -f2)" != "$(grep 'scalar=F32 ' "$pout/host.txt" | cut -d' ' -f2)" ]; then
+    echo "firmware: F32 and f32 trajectories differ on the host" >&2; exit 1
   fi
-  max_state=256
-  if planted cost; then
-    max_instructions=$((max_instructions / 10)) max_worst=$((max_worst / 10))
-    max_flash=$((max_flash / 10)) max_state=$((max_state / 10))
-  fi
-  echo "firmware: $t under qemu ($machine)"
-  # -icount shift=0: one instruction per ns of virtual time, so SysTick counts instructions.
-  timeout 300 qemu-system-arm $machine -nographic -monitor none -serial none \
-    -semihosting-config enable=on,target=native -icount shift=0 -kernel "$elf" \
-    | tee "$out/$t.txt"
-  host_line=$(grep "scalar=$scalar " "$out/host.txt")
-  if planted checksum; then
-    c=$(grep -o 'checksum=[0-9a-f]*' <<< "$host_line" | cut -d= -f2)
-    host_line=${host_line/checksum=$c/checksum=$(printf '%08x' $((0x$c ^ 1)))}
-  fi
-  if planted tolerance; then
-    host_line=$(awk '{ for (i = 1; i <= NF; i++) if ($i ~ /^final_error_urad=/) {
-      split(substr($i, 18), v, ","); $i = sprintf("final_error_urad=%.3f,%s", v[1] + 11, v[2]) } print }' <<< "$host_line")
-  fi
-  echo "$host_line" > "$out/$t.host.txt"
-  if [ "$(field "$out/$t.txt" checksum)" != "$(field "$out/$t.host.txt" checksum)" ]; then
-    if [ "$scalar" = I8F24 ]; then
-      echo "firmware: $t fixed-point trajectory differs from the host's" >&2; fail=1
+
+  loop_steps=$(sed -n 's/^pub const STEPS: usize = \([0-9]*\);/\1/p' "$fw/src/lib.rs")
+  for t in "${targets[@]}"; do
+    elf=$(build "$t")
+    # Targets (issue #4): instructions per controller step, controller flash, state of both axes.
+    # The fault policy's screening (docs/fault-policy.md) took the M4F and M0 step and the M0
+    # flash past their targets; a target missed stays printed as missed, and what is asserted is
+    # then a regression bound 5 % above the figure measured when it was missed (2026-12-15: M4F
+    # SysTick replay mean 463.7 / traced worst step 487, M0 2 559.2 / 2 631 instructions, M0
+    # flash 8 490 B).
+    if [ "$t" = thumbv7em-none-eabihf ]; then
+      machine="-machine mps2-an386 -cpu cortex-m4"; scalar=F32; flags=""
+      target_instructions=400 max_instructions=487 max_worst=512 target_flash=8192 max_flash=8192
     else
-      echo "firmware: $t f32 checksum differs from the host's (allowed: checking the tolerance)"
+      machine="-machine microbit -cpu cortex-m0"; scalar=I8F24; flags="--no-float"
+      target_instructions=2500 max_instructions=2687 max_worst=2763 target_flash=8192 max_flash=8915
     fi
-  fi
-  # The same scenario with sensor faults (error bits, a glitch): bridged the same way on the
-  # target as on the host.
-  if [ "$(field "$out/$t.txt" fault_run)" != "$(field "$out/$t.host.txt" fault_run)" ]; then
-    if [ "$scalar" = I8F24 ]; then
-      echo "firmware: $t fixed-point fault run differs from the host's" >&2; fail=1
-    else
-      echo "firmware: $t f32 fault-run checksum differs from the host's"
+    max_state=256
+    if planted cost; then
+      max_instructions=$((max_instructions / 10)) max_worst=$((max_worst / 10))
+      max_flash=$((max_flash / 10)) max_state=$((max_state / 10))
     fi
-  fi
-  python3 - "$out/$t.txt" "$out/$t.host.txt" <<'PY' || fail=1
+    echo "firmware: $preset on $t under qemu ($machine)"
+    # -icount shift=0: one instruction per ns of virtual time, so SysTick counts instructions.
+    timeout 300 qemu-system-arm $machine -nographic -monitor none -serial none \
+      -semihosting-config enable=on,target=native -icount shift=0 -kernel "$elf" \
+      | tee "$pout/$t.txt"
+    host_line=$(grep "scalar=$scalar " "$pout/host.txt")
+    if planted checksum; then
+      c=$(grep -o 'checksum=[0-9a-f]*' <<< "$host_line" | cut -d= -f2)
+      host_line=${host_line/checksum=$c/checksum=$(printf '%08x' $((0x$c ^ 1)))}
+    fi
+    if planted tolerance; then
+      host_line=$(awk '{ for (i = 1; i <= NF; i++) if ($i ~ /^final_error_urad=/) {
+        split(substr($i, 18), v, ","); $i = sprintf("final_error_urad=%.3f,%s", v[1] + 11, v[2]) } print }' <<< "$host_line")
+    fi
+    echo "$host_line" > "$pout/$t.host.txt"
+    if [ "$(field "$pout/$t.txt" checksum)" != "$(field "$pout/$t.host.txt" checksum)" ]; then
+      if [ "$scalar" = I8F24 ]; then
+        echo "firmware: $t fixed-point trajectory differs from the host's" >&2; fail=1
+      else
+        echo "firmware: $t f32 checksum differs from the host's (allowed: checking the tolerance)"
+      fi
+    fi
+    # The same scenario with sensor faults (error bits, a glitch): bridged the same way on the
+    # target as on the host.
+    if [ "$(field "$pout/$t.txt" fault_run)" != "$(field "$pout/$t.host.txt" fault_run)" ]; then
+      if [ "$scalar" = I8F24 ]; then
+        echo "firmware: $t fixed-point fault run differs from the host's" >&2; fail=1
+      else
+        echo "firmware: $t f32 fault-run checksum differs from the host's"
+      fi
+    fi
+    python3 - "$pout/$t.txt" "$pout/$t.host.txt" <<'PY' || fail=1
 import sys
 get = lambda p: [float(v) for v in open(p).read().split("final_error_urad=")[1].split()[0].split(",")]
 t, h = get(sys.argv[1]), get(sys.argv[2])
@@ -149,23 +156,23 @@ if bad:
     print("firmware: final errors differ from the host's by more than 10 µrad", file=sys.stderr)
 sys.exit(1 if bad else 0)
 PY
-  python3 scripts/firmware_report.py "$objdump" "$nm" "$elf" $flags --ranges "$out/$t.ranges" \
-    | tee "$out/$t.report.txt" || fail=1
-  if planted panic; then
-    python3 scripts/firmware_report.py "$objdump" "$nm" "$elf" --root closed_loop::__cortex_m_rt_main \
-      >/dev/null || fail=1
-  fi
-  # Every step's instructions, from an execution trace of the controller's code alone (the
-  # SysTick figure above is the replay's mean): the worst step must meet the target too.
-  timeout 600 qemu-system-arm $machine -nographic -monitor none -serial none \
-    -semihosting-config enable=on,target=native -kernel "$elf" \
-    -d in_asm,exec,nochain -dfilter "$(cut -d' ' -f1 "$out/$t.ranges" | paste -sd, -)" \
-    -D "$out/$t.trace" > /dev/null
-  python3 scripts/firmware_trace.py "$out/$t.ranges" "$out/$t.trace" ce150_controller_step \
-    "$loop_steps" "$max_worst" | tee "$out/$t.trace.txt" || fail=1
-  rm -f "$out/$t.trace"
-  python3 - "$out/$t.txt" "$out/$t.report.txt" "$max_instructions" "$max_flash" "$max_state" \
-    "$target_instructions" "$target_flash" "$t" <<'PY' || fail=1
+    python3 scripts/firmware_report.py "$objdump" "$nm" "$elf" $flags --ranges "$pout/$t.ranges" \
+      | tee "$pout/$t.report.txt" || fail=1
+    if planted panic; then
+      python3 scripts/firmware_report.py "$objdump" "$nm" "$elf" --root closed_loop::__cortex_m_rt_main \
+        >/dev/null || fail=1
+    fi
+    # Every step's instructions, from an execution trace of the controller's code alone (the
+    # SysTick figure above is the replay's mean): the worst step must meet the target too.
+    timeout 600 qemu-system-arm $machine -nographic -monitor none -serial none \
+      -semihosting-config enable=on,target=native -kernel "$elf" \
+      -d in_asm,exec,nochain -dfilter "$(cut -d' ' -f1 "$pout/$t.ranges" | paste -sd, -)" \
+      -D "$pout/$t.trace" > /dev/null
+    python3 scripts/firmware_trace.py "$pout/$t.ranges" "$pout/$t.trace" ce150_controller_step \
+      "$loop_steps" "$max_worst" | tee "$pout/$t.trace.txt" || fail=1
+    rm -f "$pout/$t.trace"
+    python3 - "$pout/$t.txt" "$pout/$t.report.txt" "$max_instructions" "$max_flash" "$max_state" \
+      "$target_instructions" "$target_flash" "$preset on $t" <<'PY' || fail=1
 import re, sys
 text = open(sys.argv[1]).read() + open(sys.argv[2]).read()
 get = lambda key: float(re.search(key + r"=([0-9.]+)", text).group(1))
@@ -183,7 +190,9 @@ for b in bad:
     print(f"firmware: bound exceeded: {b}", file=sys.stderr)
 sys.exit(1 if bad else 0)
 PY
+  done
 done
+unset CE150_FIRMWARE_PRESET
 
 # The float check must be able to fail: from the M0 firmware's entry point, which runs the
 # f32 plant in software floating point, it must find soft-float routines.

@@ -118,7 +118,12 @@ const COMMAND_BOUND: f64 = 3e-3;
 /// The presets whose laws are continuous in σ. The paper's sign law is not: where σ is within
 /// rounding of 0 the two arithmetics may pick opposite signs, so its commands differ by the
 /// switching amplitude at those samples, and it is compared on its closed loop's IAE instead.
-const CONTINUOUS: [Preset; 3] = [Preset::ActuatorAware, Preset::Dob, Preset::Pid];
+const CONTINUOUS: [Preset; 4] = [
+    Preset::ActuatorAware,
+    Preset::Robust,
+    Preset::Dob,
+    Preset::Pid,
+];
 
 #[test]
 fn fixed_point_commands_stay_within_the_stated_bounds_of_f64() {

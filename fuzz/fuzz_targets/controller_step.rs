@@ -39,8 +39,8 @@ fuzz_target!(|data: &[u8]| {
     let Some((&head, rest)) = data.split_first() else {
         return;
     };
-    let p = Preset::ALL[(head & 3) as usize];
-    match (head >> 2) % 3 {
+    let p = Preset::ALL[usize::from(head) % Preset::ALL.len()];
+    match (usize::from(head) / Preset::ALL.len()) % 3 {
         0 => run::<f64>(p, rest),
         1 => run::<f32>(p, rest),
         _ => run::<I8F24>(p, rest),

@@ -4,6 +4,7 @@
 
 use nalgebra::Matrix2;
 
+use crate::command_filter::CommandFilter;
 use crate::discretize::zoh;
 use crate::error::{ConfigError, gain, non_negative, positive};
 use crate::scalar::Scalar;
@@ -16,6 +17,11 @@ pub struct ActuatorConfig {
     /// T_f, time constant of the lag compensator's two filter poles, s; 0 disables the
     /// compensation (the motor model still feeds the observer). High-frequency gain (T/T_f)².
     pub compensator_time_constant: f64,
+    /// T_n, time constant of a first-order low-pass on the desired rotor speed ahead of the
+    /// compensator, s; 0 (the `actuator-aware` preset) disables it. Above 1/T_n the
+    /// compensator's gain (T/T_f)² falls off as 1/(T_n ω): encoder quantisation and noise reach
+    /// the motors attenuated (`docs/results.md`, the `robust` preset).
+    pub filter_time_constant: f64,
 }
 
 /// The motor model: two equal lags 1/(Ts + 1) in cascade, x₀ → x₁ = rotor speed, advanced in
@@ -102,6 +108,7 @@ struct Compensator<S: Scalar> {
 pub struct Actuator<S: Scalar> {
     motor: MotorLag<S>,
     compensator: Option<Compensator<S>>,
+    filter: Option<CommandFilter<S>>,
 }
 
 /// Actuator state.
@@ -111,6 +118,8 @@ pub struct ActuatorState<S> {
     pub motor: [S; 2],
     /// Compensator filter (y, T_f ẏ), MU.
     pub compensator: [S; 2],
+    /// Low-pass of the desired rotor speed, MU.
+    pub filter: S,
 }
 
 impl ActuatorConfig {
@@ -127,6 +136,10 @@ impl ActuatorConfig {
         let tf = self.compensator_time_constant;
         if tf > 0.0 && dt > 0.2 * tf {
             return Err(ConfigError::SampleTimeTooLong("compensator_time_constant"));
+        }
+        let tn = non_negative(self.filter_time_constant, "filter_time_constant")?;
+        if tn > 0.0 && dt > 0.5 * tn {
+            return Err(ConfigError::SampleTimeTooLong("filter_time_constant"));
         }
         Ok(())
     }
@@ -148,7 +161,16 @@ impl<S: Scalar> Actuator<S> {
         } else {
             None
         };
-        Ok(Self { motor, compensator })
+        let filter = if cfg.filter_time_constant > 0.0 {
+            Some(CommandFilter::new(cfg.filter_time_constant, dt)?)
+        } else {
+            None
+        };
+        Ok(Self {
+            motor,
+            compensator,
+            filter,
+        })
     }
 
     /// Steady state at command `u` (the rotor at speed u).
@@ -156,13 +178,19 @@ impl<S: Scalar> Actuator<S> {
         ActuatorState {
             motor: [u, u],
             compensator: [u, S::ZERO],
+            filter: u,
         }
     }
 
     /// The command that makes the rotor follow the desired speed `w_des` (MU): the compensator
-    /// output, or `w_des` itself without compensation. Advances the compensator.
+    /// output, or `w_des` itself without compensation, after the low-pass if there is one.
+    /// Advances filter and compensator.
     #[inline]
     pub fn command(&self, s: &mut ActuatorState<S>, w_des: S) -> S {
+        let w_des = match &self.filter {
+            Some(f) => f.advance(&mut s.filter, w_des),
+            None => w_des,
+        };
         match &self.compensator {
             None => w_des,
             Some(c) => {

@@ -3,7 +3,8 @@
 
 use crate::actuator::{Actuator, ActuatorConfig, ActuatorState};
 use crate::error::{ConfigError, gain, in_range, positive};
-use crate::observer::{DisturbanceObserver, ObserverConfig, ObserverState};
+use crate::eso::{Eso, EsoConfig};
+use crate::observer::{DisturbanceObserver, Estimate, ObserverConfig, ObserverState};
 use crate::pid::{Pid, PidConfig};
 use crate::propeller::{Propeller, PropellerMap};
 use crate::reference::{ReferenceConfig, ReferenceFilter, ReferenceState};
@@ -40,8 +41,11 @@ pub enum LawConfig {
 pub struct DobSmcConfig {
     /// Outer loop.
     pub sliding: SlidingConfig,
-    /// Inner loop.
+    /// Inner loop: the paper's reduced-order observer (unless `eso` replaces it).
     pub observer: ObserverConfig,
+    /// `Some`: a full-order extended-state observer replaces the paper's (`observer` is then
+    /// unused), and its velocity estimate is the law's (`velocity` is then unused).
+    pub eso: Option<EsoConfig>,
     /// Velocity for σ.
     pub velocity: VelocitySource,
     /// `None`: the paper's design (the observer is fed the commanded acceleration). `Some`: the
@@ -49,11 +53,41 @@ pub struct DobSmcConfig {
     pub actuator: Option<ActuatorConfig>,
 }
 
+/// The disturbance estimator of a DOB-SMC axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Estimator<S: Scalar> {
+    Reduced(DisturbanceObserver<S>),
+    Eso(Eso<S>),
+}
+
+impl<S: Scalar> Estimator<S> {
+    fn state_at(&self, q: S, disturbance: S) -> ObserverState<S> {
+        match self {
+            Self::Reduced(o) => o.state_at(q, disturbance),
+            Self::Eso(o) => o.state_at(q, disturbance),
+        }
+    }
+
+    #[inline(always)]
+    fn update(&self, s: &mut ObserverState<S>, q: S) -> Estimate<S> {
+        match self {
+            Self::Reduced(o) => o.update(s, q),
+            Self::Eso(o) => o.update(s, q),
+        }
+    }
+
+    #[inline(always)]
+    fn apply(&self, s: &mut ObserverState<S>, a: S) {
+        // Both record the applied acceleration the same way.
+        s.a = a;
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Law<S: Scalar> {
     DobSmc {
         smc: SlidingSurface<S>,
-        dob: DisturbanceObserver<S>,
+        dob: Estimator<S>,
         use_observer_velocity: bool,
         actuator: Option<Actuator<S>>,
     },
@@ -129,6 +163,9 @@ impl AxisConfig {
             LawConfig::DobSmc(c) => {
                 c.sliding.validate()?;
                 c.observer.validate(dt)?;
+                if let Some(e) = &c.eso {
+                    e.validate(dt)?;
+                }
                 if let VelocitySource::FilteredDifference { time_constant } = c.velocity {
                     in_range(time_constant, 0.0, 1.0, "velocity_time_constant")?;
                 }
@@ -160,10 +197,15 @@ impl<S: Scalar> Axis<S> {
                     Some(a) => Some(Actuator::new(a, dt)?),
                     None => None,
                 };
+                let dob = match &c.eso {
+                    Some(e) => Estimator::Eso(Eso::new(e, dt)?),
+                    None => Estimator::Reduced(DisturbanceObserver::new(&c.observer, dt)?),
+                };
                 let law = Law::DobSmc {
                     smc: SlidingSurface::new(&c.sliding)?,
-                    dob: DisturbanceObserver::new(&c.observer, dt)?,
-                    use_observer_velocity: c.velocity == VelocitySource::Observer,
+                    dob,
+                    use_observer_velocity: c.eso.is_some()
+                        || c.velocity == VelocitySource::Observer,
                     actuator,
                 };
                 (law, tc)

@@ -325,6 +325,13 @@ impl Fnv {
                 ] {
                     self.f(x);
                 }
+                match &c.eso {
+                    Some(e) => {
+                        self.word(1);
+                        self.f(e.bandwidth);
+                    }
+                    None => self.word(0),
+                }
                 match c.velocity {
                     crate::VelocitySource::FilteredDifference { time_constant } => {
                         self.word(1);
@@ -337,6 +344,7 @@ impl Fnv {
                         self.word(1);
                         self.f(act.time_constant);
                         self.f(act.compensator_time_constant);
+                        self.f(act.filter_time_constant);
                     }
                     None => self.word(0),
                 }

@@ -5,9 +5,11 @@
 pub mod actuator;
 pub mod axis;
 pub mod closed_loop;
+pub mod command_filter;
 pub mod controller;
 pub mod discretize;
 pub mod error;
+pub mod eso;
 pub mod fixed;
 pub mod observer;
 pub mod params;
@@ -29,11 +31,13 @@ mod test_rng;
 pub use actuator::{Actuator, ActuatorConfig, ActuatorState};
 pub use axis::{Axis, AxisConfig, AxisOutput, AxisState, DobSmcConfig, LawConfig};
 pub use closed_loop::{ClosedLoop, LoopState};
+pub use command_filter::CommandFilter;
 pub use controller::{
     Controller, ControllerConfig, ControllerOutput, ControllerState, FaultMode, FaultPolicy,
     MonitorState,
 };
 pub use error::ConfigError;
+pub use eso::{Eso, EsoConfig};
 pub use fixed::I8F24;
 pub use observer::{DisturbanceObserver, Estimate, ObserverConfig, ObserverState};
 pub use params::{ParamField, Params};

@@ -1,9 +1,10 @@
 //! Named controller configurations: the paper's, its α = 1 baseline, a classical PID, and the
-//! actuator-aware DOB-SMC of this project.
+//! actuator-aware DOB-SMC of this project with its rig-ready variant `robust`.
 
 use crate::actuator::ActuatorConfig;
 use crate::axis::{AxisConfig, DobSmcConfig, LawConfig};
 use crate::controller::{ControllerConfig, FaultPolicy};
+use crate::eso::EsoConfig;
 use crate::observer::ObserverConfig;
 use crate::params::Params;
 use crate::pid::PidConfig;
@@ -23,15 +24,21 @@ pub enum Preset {
     /// DOB-SMC aware of the motors' double lag: the observer is fed the acceleration a motor
     /// model predicts, the lag is compensated, and gains and observer bandwidth are retuned.
     ActuatorAware,
+    /// The actuator-aware structure made fit for a rig (`docs/results.md`): an extended-state
+    /// observer whose estimates roll off above its bandwidth replaces the paper's, a low-pass
+    /// ahead of the lag compensator bounds its gain where encoder quantisation and noise live,
+    /// and the gains are tuned for noise, gusts and ±30 % parameters at once ([`ROBUST`]).
+    Robust,
 }
 
 impl Preset {
     /// Every preset, in the order tables list them.
-    pub const ALL: [Preset; 4] = [
+    pub const ALL: [Preset; 5] = [
         Preset::Paper,
         Preset::Dob,
         Preset::Pid,
         Preset::ActuatorAware,
+        Preset::Robust,
     ];
 
     /// The preset's name as scenarios, the CLI and Python spell it.
@@ -41,6 +48,7 @@ impl Preset {
             Preset::Dob => "dob",
             Preset::Pid => "pid",
             Preset::ActuatorAware => "actuator-aware",
+            Preset::Robust => "robust",
         }
     }
 
@@ -54,6 +62,47 @@ impl Preset {
 pub const REFERENCE_BANDWIDTH: [f64; 2] = [2.0, 2.0];
 /// Velocity filter time constant of the filtered difference, s.
 pub const VELOCITY_TIME_CONSTANT: f64 = 0.005;
+
+/// The `robust` preset's settings of one axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobustAxis {
+    /// Outer loop.
+    pub sliding: SlidingConfig,
+    /// The extended-state observer that replaces the paper's.
+    pub eso: EsoConfig,
+    /// T_f, the lag compensator's filter time constant, s.
+    pub compensator_time_constant: f64,
+    /// T_n, the low-pass ahead of the compensator, s.
+    pub filter_time_constant: f64,
+}
+
+/// The `robust` preset (elevation, azimuth): found by a random search over these numbers
+/// against the targets of `docs/results.md` (`rig`, `paper-sim` and 30 draws of its sweep,
+/// `nominal`) at once, rounded.
+pub const ROBUST: [RobustAxis; 2] = [
+    RobustAxis {
+        sliding: SlidingConfig {
+            k: 1.22,
+            k1: 2.89,
+            alpha: 0.75,
+            boundary_layer: 0.091,
+        },
+        eso: EsoConfig { bandwidth: 21.4 },
+        compensator_time_constant: 0.052,
+        filter_time_constant: 0.0119,
+    },
+    RobustAxis {
+        sliding: SlidingConfig {
+            k: 2.22,
+            k1: 1.95,
+            alpha: 0.75,
+            boundary_layer: 0.0194,
+        },
+        eso: EsoConfig { bandwidth: 20.7 },
+        compensator_time_constant: 0.146,
+        filter_time_constant: 0.0085,
+    },
+];
 
 impl ControllerConfig {
     /// The configuration of `preset` for a plant whose nominal parameters are `nominal`.
@@ -80,8 +129,8 @@ impl ControllerConfig {
         let diff = VelocitySource::FilteredDifference {
             time_constant: VELOCITY_TIME_CONSTANT,
         };
-        let smc = |sliding, observer, actuator: Option<ActuatorConfig>| {
-            // The actuator-aware design takes the observer's velocity: a second-order low-pass
+        let smc = |sliding, observer, eso, actuator: Option<ActuatorConfig>| {
+            // The actuator-aware designs take the observer's velocity: a second-order low-pass
             // of the position, far quieter under quantisation than a filtered difference.
             let velocity = if actuator.is_some() {
                 VelocitySource::Observer
@@ -91,6 +140,7 @@ impl ControllerConfig {
             LawConfig::DobSmc(DobSmcConfig {
                 sliding,
                 observer,
+                eso,
                 velocity,
                 actuator,
             })
@@ -106,6 +156,7 @@ impl ControllerConfig {
                         },
                         ObserverConfig { l1: 0.6, l2: 1.7 },
                         None,
+                        None,
                     ),
                     smc(
                         SlidingConfig {
@@ -113,6 +164,7 @@ impl ControllerConfig {
                             ..SlidingConfig::PAPER_AZIMUTH
                         },
                         ObserverConfig { l1: 1.2, l2: 1.7 },
+                        None,
                         None,
                     ),
                 )
@@ -145,9 +197,11 @@ impl ControllerConfig {
                         boundary_layer: 0.05,
                     },
                     ObserverConfig { l1: 25.0, l2: 10.0 },
+                    None,
                     Some(ActuatorConfig {
                         time_constant: p.t1,
                         compensator_time_constant: 0.05,
+                        filter_time_constant: 0.0,
                     }),
                 ),
                 smc(
@@ -158,12 +212,31 @@ impl ControllerConfig {
                         boundary_layer: 0.05,
                     },
                     ObserverConfig { l1: 25.0, l2: 10.0 },
+                    None,
                     Some(ActuatorConfig {
                         time_constant: p.t2,
                         compensator_time_constant: 0.05,
+                        filter_time_constant: 0.0,
                     }),
                 ),
             ),
+            Preset::Robust => {
+                let robust = |r: &RobustAxis, t| {
+                    // The paper's observer's gains stay those of `actuator-aware`; the ESO
+                    // replaces it.
+                    smc(
+                        r.sliding,
+                        ObserverConfig { l1: 25.0, l2: 10.0 },
+                        Some(r.eso),
+                        Some(ActuatorConfig {
+                            time_constant: t,
+                            compensator_time_constant: r.compensator_time_constant,
+                            filter_time_constant: r.filter_time_constant,
+                        }),
+                    )
+                };
+                (robust(&ROBUST[0], p.t1), robust(&ROBUST[1], p.t2))
+            }
         };
         Self {
             elevation: axis(

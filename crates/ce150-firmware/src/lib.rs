@@ -231,9 +231,38 @@ pub fn faulty<S: Scalar>(k: usize, y: [S; 2]) -> ([S; 2], [bool; 2]) {
     (y, ok)
 }
 
-/// The actuator-aware controller in scalar `S` at 1 kHz.
+const fn same(a: &[u8], b: &[u8]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+/// The preset the firmware runs: `CE150_FIRMWARE_PRESET` at build time (`actuator-aware`, the
+/// default, or `robust`); any other name fails the build.
+pub const PRESET: Preset = match option_env!("CE150_FIRMWARE_PRESET") {
+    None => Preset::ActuatorAware,
+    Some(name) => {
+        if same(name.as_bytes(), b"actuator-aware") {
+            Preset::ActuatorAware
+        } else if same(name.as_bytes(), b"robust") {
+            Preset::Robust
+        } else {
+            panic!("CE150_FIRMWARE_PRESET: not a preset the firmware runs")
+        }
+    }
+};
+
+/// The [`PRESET`] controller in scalar `S` at 1 kHz.
 pub fn controller<S: Scalar>() -> Result<Controller<S>, ConfigError> {
-    let cfg = ControllerConfig::preset(Preset::ActuatorAware, &Params::default());
+    let cfg = ControllerConfig::preset(PRESET, &Params::default());
     Controller::new(&cfg, DT)
 }
 

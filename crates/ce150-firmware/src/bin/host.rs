@@ -10,12 +10,13 @@ fn report<S: Scalar + Bits>(name: &str) -> Result<(), ConfigError> {
     )?;
     let (faults, fe, rejected) = run_faulty(&controller::<S>()?)?;
     println!(
-        "scalar={name} checksum={:08x} final_error_urad={:.3},{:.3} fault_run={faults:08x} fault_run_error_urad={:.3},{:.3} rejected={rejected}",
+        "scalar={name} checksum={:08x} final_error_urad={:.3},{:.3} fault_run={faults:08x} fault_run_error_urad={:.3},{:.3} rejected={rejected} preset={}",
         s.checksum,
         s.final_error[0] * 1e6,
         s.final_error[1] * 1e6,
         fe[0] * 1e6,
-        fe[1] * 1e6
+        fe[1] * 1e6,
+        ce150_firmware::PRESET.name()
     );
     Ok(())
 }
