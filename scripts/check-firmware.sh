@@ -106,9 +106,14 @@ for preset in actuator-aware robust; do
     if [ "$t" = thumbv7em-none-eabihf ]; then
       machine="-machine mps2-an386 -cpu cortex-m4"; scalar=F32; flags=""
       target_instructions=400 max_instructions=487 max_worst=512 target_flash=8192 max_flash=8192
+      # robust (its extended-state observer and command low-pass, 2026-12-15): SysTick 493.3 /
+      # traced worst 509, bounds 5 % above.
+      if [ "$preset" = robust ]; then max_instructions=518 max_worst=535; fi
     else
       machine="-machine microbit -cpu cortex-m0"; scalar=I8F24; flags="--no-float"
       target_instructions=2500 max_instructions=2687 max_worst=2763 target_flash=8192 max_flash=8915
+      # robust: SysTick 2 728 / traced worst 2 748, bounds 5 % above (flash: the same code).
+      if [ "$preset" = robust ]; then max_instructions=2864 max_worst=2885; fi
     fi
     max_state=256
     if planted cost; then

@@ -68,7 +68,15 @@ impl<S: Scalar> Estimator<S> {
         }
     }
 
-    #[inline(always)]
+    // On the M0 (ARM without a hardware float ABI) out of line, shared by both axes: one copy
+    // of both observers' code in flash instead of one per axis (8 566 B instead of 9 308 B for a
+    // call, 24 instructions a step); elsewhere inlined (the M4F's step is 24 instructions
+    // shorter so, and its flash is far from its target).
+    #[cfg_attr(all(target_arch = "arm", not(target_abi = "eabihf")), inline(never))]
+    #[cfg_attr(
+        not(all(target_arch = "arm", not(target_abi = "eabihf"))),
+        inline(always)
+    )]
     fn update(&self, s: &mut ObserverState<S>, q: S) -> Estimate<S> {
         match self {
             Self::Reduced(o) => o.update(s, q),

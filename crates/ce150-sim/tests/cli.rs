@@ -115,7 +115,7 @@ fn compare_prints_the_published_tables() {
         assert!(out.status.success());
         let text = String::from_utf8(out.stdout).unwrap();
         let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("| ")).collect();
-        assert_eq!(rows.len(), 2 + 8, "{text}");
+        assert_eq!(rows.len(), 2 + 2 * ce150_core::Preset::ALL.len(), "{text}");
         for row in rows {
             assert!(
                 published.contains(row),

@@ -161,9 +161,9 @@ fn compare_writes_csv_and_markdown_with_every_preset() {
     assert!(out.status.success(), "{stderr}");
     let csv = std::fs::read_to_string(dir.join("t.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines.len(), 1 + 8, "{csv}");
+    assert_eq!(lines.len(), 1 + 2 * ce150_core::Preset::ALL.len(), "{csv}");
     assert!(lines[0].starts_with("preset,axis,IAE [°s]"));
-    for p in ["paper", "dob", "pid", "actuator-aware"] {
+    for p in ce150_core::Preset::ALL.map(|p| p.name()) {
         assert_eq!(
             lines
                 .iter()
