@@ -4,8 +4,8 @@
 
 use core::ffi::c_char;
 
-use ce150_core::axis::LawConfig;
-use ce150_core::{AxisConfig, ControllerConfig, Params, Preset};
+use ce150_core::axis::{DobSmcConfig, LawConfig};
+use ce150_core::{AxisConfig, ControllerConfig, EsoConfig, Params, Preset};
 
 use crate::status::{
     CE150_ERR_AXIS, CE150_ERR_GAIN_NOT_IN_LAW, CE150_ERR_NON_FINITE, CE150_ERR_NULL,
@@ -62,13 +62,33 @@ macro_rules! gain {
 /// Every gain. The simulator's `gains::GAINS` (which needs `std`) has the same names in the same
 /// order with the same targets; a test holds the two together.
 #[rustfmt::skip]
-pub(crate) const GAINS: [Gain; 10] = [
+pub(crate) const GAINS: [Gain; 13] = [
     gain!(k, DobSmc, sliding.k),
     gain!(k1, DobSmc, sliding.k1),
     gain!(alpha, DobSmc, sliding.alpha),
     gain!(boundary_layer, DobSmc, sliding.boundary_layer),
-    gain!(l1, DobSmc, observer.l1),
-    gain!(l2, DobSmc, observer.l2),
+    // The paper's observer's gains: not a gain of an axis that runs the extended-state one.
+    Gain { name: "l1", write: |a, v| match &mut a.law {
+        LawConfig::DobSmc(c) if c.eso.is_none() => { c.observer.l1 = v; true }
+        _ => false,
+    } },
+    Gain { name: "l2", write: |a, v| match &mut a.law {
+        LawConfig::DobSmc(c) if c.eso.is_none() => { c.observer.l2 = v; true }
+        _ => false,
+    } },
+    Gain { name: "eso_bandwidth", write: |a, v| match &mut a.law {
+        LawConfig::DobSmc(c) => { c.eso = Some(EsoConfig { bandwidth: v }); true }
+        LawConfig::Pid(_) => false,
+    } },
+    // Gains of the motor model: only where an axis has one.
+    Gain { name: "compensator_time_constant", write: |a, v| match &mut a.law {
+        LawConfig::DobSmc(DobSmcConfig { actuator: Some(m), .. }) => { m.compensator_time_constant = v; true }
+        _ => false,
+    } },
+    Gain { name: "filter_time_constant", write: |a, v| match &mut a.law {
+        LawConfig::DobSmc(DobSmcConfig { actuator: Some(m), .. }) => { m.filter_time_constant = v; true }
+        _ => false,
+    } },
     gain!(kp, Pid, kp),
     gain!(ki, Pid, ki),
     gain!(kd, Pid, kd),
