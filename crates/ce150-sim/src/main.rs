@@ -40,7 +40,7 @@ const USAGE: &str = "usage:
       --drop/--corrupt/--stall inject link faults; --check-in-process asserts the run equals
       the in-process loop in the target's scalar bit for bit; the log gets a /link topic
 SCENARIO is a built-in name or a path to a .toml scenario file (see scenarios/example.toml).
-presets: paper, dob, pid, actuator-aware";
+presets: paper, dob, pid, actuator-aware, robust";
 
 /// Appended to a usage error: one line, the usage itself is `--help`'s.
 const SEE_HELP: &str = " (see ce150-sim --help)";
@@ -925,4 +925,17 @@ fn cmd_pil(o: &Opts) -> Result<(), Failure> {
         }
     }
     emit(&text)
+}
+
+#[cfg(test)]
+mod tests {
+    /// The usage text names every preset (it is a constant, so it cannot be built from the list).
+    #[test]
+    fn usage_lists_every_preset() {
+        let names: Vec<_> = ce150_core::Preset::ALL.iter().map(|p| p.name()).collect();
+        assert!(
+            super::USAGE.ends_with(&format!("presets: {}", names.join(", "))),
+            "{names:?}"
+        );
+    }
 }
