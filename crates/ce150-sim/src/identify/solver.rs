@@ -93,7 +93,7 @@ pub struct Solution {
 /// from the command line must not exhaust the system's.
 const MAX_THREADS: usize = 256;
 
-/// Runs `f(i)` for `i` in `0..n` on `threads` threads (at most [`MAX_THREADS`]), results in
+/// Runs `f(i)` for `i` in `0..n` on `threads` threads (at most `MAX_THREADS`), results in
 /// order. A worker the system cannot start leaves its share to the calling thread; a worker's
 /// panic is the caller's (results are never silently dropped and misaligned).
 pub fn par_map<T: Send>(n: usize, threads: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
