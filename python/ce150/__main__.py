@@ -4,13 +4,18 @@ needs the ``control`` extra)."""
 
 from __future__ import annotations
 
+import functools
 import os
 import sys
-from typing import List
+from typing import Any, List
 
 import ce150
 from ce150 import plot
 from ce150._files import write_atomic
+
+
+def _save_png(fig: Any, path: str) -> None:
+    fig.savefig(path, dpi=90, format="png")
 
 
 def figures(outdir: str) -> List[str]:
@@ -28,7 +33,7 @@ def figures(outdir: str) -> List[str]:
             figs[f"{name}-sweep.png"] = plot.sweep_distribution(ce150.sweep(name, 200, 0.3, seed=0))
         for fname, fig in figs.items():
             path = os.path.join(outdir, fname)
-            write_atomic(path, lambda tmp, fig=fig: fig.savefig(tmp, dpi=90, format="png"))
+            write_atomic(path, functools.partial(_save_png, fig))
             written.append(path)
     return written
 
