@@ -9,28 +9,8 @@ use ce150_core::{
 };
 use ce150_link::{
     Arrival, Command, Counter, Counters, DecodeError, Frame, Measurement, Ready, ScalarKind,
-    Sequence, Status,
+    Sequence, Status, Word,
 };
-
-/// A scalar as the link's raw 32-bit word.
-pub trait Word: Scalar {
-    /// What the words mean.
-    const KIND: ScalarKind;
-    /// The raw word.
-    fn to_word(self) -> u32;
-    /// From the raw word.
-    fn from_word(w: u32) -> Self;
-}
-
-impl Word for f32 {
-    const KIND: ScalarKind = ScalarKind::F32;
-    fn to_word(self) -> u32 {
-        self.to_bits()
-    }
-    fn from_word(w: u32) -> Self {
-        f32::from_bits(w)
-    }
-}
 
 impl Word for crate::F32 {
     const KIND: ScalarKind = ScalarKind::F32;
@@ -39,16 +19,6 @@ impl Word for crate::F32 {
     }
     fn from_word(w: u32) -> Self {
         crate::F32(f32::from_bits(w))
-    }
-}
-
-impl Word for I8F24 {
-    const KIND: ScalarKind = ScalarKind::I8F24;
-    fn to_word(self) -> u32 {
-        self.to_raw() as u32
-    }
-    fn from_word(w: u32) -> Self {
-        I8F24::from_raw(w as i32)
     }
 }
 

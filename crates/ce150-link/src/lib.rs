@@ -26,6 +26,7 @@ mod counters;
 mod frame;
 mod sequence;
 mod wire;
+mod word;
 
 pub use counters::{Counter, Counters};
 pub use frame::{Command, Frame, Kind, Measurement, Ready, ScalarKind, Start, Status};
@@ -34,6 +35,7 @@ pub use wire::{
     DecodeError, Deframer, EncodeError, MAX_ENCODED, MAX_RAW, decode, decode_raw, encode,
     encode_raw,
 };
+pub use word::Word;
 
 /// The frame format's version, the first byte of every frame. A frame of another version is
 /// rejected ([`DecodeError::Version`]).
