@@ -256,6 +256,23 @@ fn sim_failure(e: SimError) -> Failure {
 
 /// An output opened before the work: an existing file without `force` (or anything but a
 /// regular file, device or FIFO) is a usage error (exit 2), another failure a runtime one.
+/// The log a run writes: none with `--no-log`, `--out FILE`, or else a new
+/// `runs/STEM[-N].mcap` (never overwriting).
+fn log_file(o: &Opts, force: bool, stem: &str) -> Result<Option<output::AtomicFile>, Failure> {
+    if o.flag("--no-log") {
+        return Ok(None);
+    }
+    if let Some(p) = o.value("--out") {
+        return open_output(Path::new(p), force).map(Some);
+    }
+    let dir = Path::new("runs");
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Runtime(format!("cannot create {}: {e}", dir.display())))?;
+    output::AtomicFile::create_unused(dir, stem, "mcap")
+        .map(Some)
+        .map_err(|e| Runtime(e.to_string()))
+}
+
 fn open_output(path: &Path, force: bool) -> Result<output::AtomicFile, Failure> {
     output::AtomicFile::create(path, force).map_err(|e| {
         if matches!(
@@ -338,20 +355,11 @@ fn cmd_run(o: &Opts) -> Result<(), Failure> {
         .map_err(|e| Usage(e.to_string()))?;
     // Opened before the run, not after it: an existing target, or one that cannot be created,
     // fails at once.
-    let file = if o.flag("--no-log") {
-        None
-    } else if let Some(p) = o.value("--out") {
-        Some(open_output(Path::new(p), force)?)
-    } else {
-        let dir = Path::new("runs");
-        std::fs::create_dir_all(dir)
-            .map_err(|e| Runtime(format!("cannot create {}: {e}", dir.display())))?;
-        let stem = format!("{}-{}", safe_file_stem(&sc.name), preset.name());
-        Some(
-            output::AtomicFile::create_unused(dir, &stem, "mcap")
-                .map_err(|e| Runtime(e.to_string()))?,
-        )
-    };
+    let file = log_file(
+        o,
+        force,
+        &format!("{}-{}", safe_file_stem(&sc.name), preset.name()),
+    )?;
     if let Some(f) = &file {
         let need = ce150_sim::log::estimated_size(sc.samples(), &options);
         let dir = f.target().parent().unwrap_or(Path::new("."));
@@ -763,20 +771,11 @@ fn cmd_pil(o: &Opts) -> Result<(), Failure> {
         (None, Some(_)) => None,
     };
     let baud = o.parsed("--baud", 115_200u32, "a baud rate")?;
-    let file = if o.flag("--no-log") {
-        None
-    } else if let Some(p) = o.value("--out") {
-        Some(open_output(Path::new(p), force)?)
-    } else {
-        let dir = Path::new("runs");
-        std::fs::create_dir_all(dir)
-            .map_err(|e| Runtime(format!("cannot create {}: {e}", dir.display())))?;
-        let stem = format!("{}-pil-{}", safe_file_stem(&sc.name), preset.name());
-        Some(
-            output::AtomicFile::create_unused(dir, &stem, "mcap")
-                .map_err(|e| Runtime(e.to_string()))?,
-        )
-    };
+    let file = log_file(
+        o,
+        force,
+        &format!("{}-pil-{}", safe_file_stem(&sc.name), preset.name()),
+    )?;
     // The target: QEMU (killed when `qemu` drops, on every way out) or a serial port.
     let mut qemu = None;
     let mut port = None;

@@ -21,46 +21,16 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use ce150_core::plant::{PHI, PHI_DOT, PSI, PSI_DOT, W1, W2};
-use ce150_core::{ControllerConfig, I8F24, Params, Plant, Preset, Scalar};
+use ce150_core::{ControllerConfig, I8F24, Params, Plant, Preset};
 use ce150_link::{
     Command, Counter, Counters, Deframer, Frame, MAX_ENCODED, MAX_RAW, Measurement, Ready,
-    ScalarKind, Start, encode, encode_raw,
+    ScalarKind, Start, Word, encode, encode_raw,
 };
 
 use crate::rng::Rng;
 use crate::scenario::{DisturbanceSignal, FaultKind, Initial, MemoDisturbance, Scenario};
 use crate::simulate::{Sensors, controller_config};
 use crate::trace::Sample;
-
-/// A scalar as the link's raw word (the target's side is `ce150_firmware::pil::Word`).
-pub trait Word: Scalar {
-    /// What the words mean.
-    const KIND: ScalarKind;
-    /// The raw word.
-    fn to_word(self) -> u32;
-    /// From the raw word.
-    fn from_word(w: u32) -> Self;
-}
-
-impl Word for f32 {
-    const KIND: ScalarKind = ScalarKind::F32;
-    fn to_word(self) -> u32 {
-        self.to_bits()
-    }
-    fn from_word(w: u32) -> Self {
-        f32::from_bits(w)
-    }
-}
-
-impl Word for I8F24 {
-    const KIND: ScalarKind = ScalarKind::I8F24;
-    fn to_word(self) -> u32 {
-        self.to_raw() as u32
-    }
-    fn from_word(w: u32) -> Self {
-        I8F24::from_raw(w as i32)
-    }
-}
 
 /// Why a PIL run did not happen or did not finish.
 #[derive(Debug)]
@@ -756,6 +726,30 @@ pub struct Mismatch {
     pub in_process: [f64; 4],
 }
 
+/// The in-process closed loop of `sc` with scalar `kind`, each sample given to `check`: what a
+/// PIL run is compared with.
+fn in_process(
+    sc: &Scenario,
+    preset: Option<Preset>,
+    kind: ScalarKind,
+    check: impl FnMut(&Sample) -> Result<(), std::convert::Infallible>,
+) -> Result<(), PilError> {
+    let cfg = controller_config(sc, preset).map_err(|e| PilError::Scenario(e.to_string()))?;
+    let nominal = Params::default();
+    let r = match kind {
+        ScalarKind::F32 => {
+            crate::simulate::simulate_each::<f32, _>(sc, &nominal, &cfg, None, check)
+        }
+        ScalarKind::I8F24 => {
+            crate::simulate::simulate_each::<I8F24, _>(sc, &nominal, &cfg, None, check)
+        }
+    };
+    r.map_err(|e| match e {
+        crate::simulate::Stopped::Sim(e) => PilError::Scenario(e.to_string()),
+        crate::simulate::Stopped::Recorder(never) => match never {},
+    })
+}
+
 /// The first sample where a PIL run's true angles or commands differ in any bit from the
 /// in-process closed loop of `sc` with scalar `kind` (`None`: identical throughout). `pil`
 /// holds the PIL run's (elevation, azimuth, u₁, u₂) of every sample.
@@ -765,7 +759,6 @@ pub fn in_process_mismatch(
     kind: ScalarKind,
     pil: &[[f64; 4]],
 ) -> Result<Option<Mismatch>, PilError> {
-    let cfg = controller_config(sc, preset).map_err(|e| PilError::Scenario(e.to_string()))?;
     let mut k = 0usize;
     let mut first = None;
     let check = |s: &Sample| {
@@ -781,18 +774,7 @@ pub fn in_process_mismatch(
         k += 1;
         Ok::<(), std::convert::Infallible>(())
     };
-    let r = match kind {
-        ScalarKind::F32 => {
-            crate::simulate::simulate_each::<f32, _>(sc, &Params::default(), &cfg, None, check)
-        }
-        ScalarKind::I8F24 => {
-            crate::simulate::simulate_each::<I8F24, _>(sc, &Params::default(), &cfg, None, check)
-        }
-    };
-    r.map_err(|e| match e {
-        crate::simulate::Stopped::Sim(e) => PilError::Scenario(e.to_string()),
-        crate::simulate::Stopped::Recorder(never) => match never {},
-    })?;
+    in_process(sc, preset, kind, check)?;
     if k != pil.len() && first.is_none() {
         return Ok(Some(Mismatch {
             sample: k.min(pil.len()),
@@ -812,7 +794,6 @@ pub fn deviation_after(
     pil: &[[f64; 4]],
     since: f64,
 ) -> Result<f64, PilError> {
-    let cfg = controller_config(sc, preset).map_err(|e| PilError::Scenario(e.to_string()))?;
     let mut k = 0usize;
     let mut worst = 0.0f64;
     let check = |s: &Sample| {
@@ -830,18 +811,7 @@ pub fn deviation_after(
         k += 1;
         Ok::<(), std::convert::Infallible>(())
     };
-    let r = match kind {
-        ScalarKind::F32 => {
-            crate::simulate::simulate_each::<f32, _>(sc, &Params::default(), &cfg, None, check)
-        }
-        ScalarKind::I8F24 => {
-            crate::simulate::simulate_each::<I8F24, _>(sc, &Params::default(), &cfg, None, check)
-        }
-    };
-    r.map_err(|e| match e {
-        crate::simulate::Stopped::Sim(e) => PilError::Scenario(e.to_string()),
-        crate::simulate::Stopped::Recorder(never) => match never {},
-    })?;
+    in_process(sc, preset, kind, check)?;
     // A PIL run that ended early has not been compared after its end: as far off as can be.
     if pil.len() != k {
         return Ok(f64::INFINITY);
