@@ -14,13 +14,17 @@ pub trait Word: Scalar {
     /// From the raw word.
     fn from_word(w: u32) -> Self;
     /// As telemetry: in units of 2^-`frac_bits`, rounded toward −∞ (fixed point) or zero
-    /// (float), saturated to the 16 bits (NaN: 0).
+    /// (float), saturated to the 16 bits (NaN: 0). `frac_bits` above [`MAX_FRAC_BITS`] is taken
+    /// as it (an `i16` has no more value bits), so no shift can overflow.
     fn to_telemetry(self, frac_bits: u32) -> i16;
 }
 
+/// The most fractional bits a telemetry word can carry: the value bits of an `i16`.
+pub const MAX_FRAC_BITS: u32 = 15;
+
 /// A float as telemetry (`as` saturates and takes NaN to 0).
 pub fn float_telemetry(x: f32, frac_bits: u32) -> i16 {
-    (x * (1u32 << frac_bits) as f32) as i16
+    (x * (1u32 << frac_bits.min(MAX_FRAC_BITS)) as f32) as i16
 }
 
 impl Word for f32 {
@@ -59,7 +63,7 @@ impl Word for I8F24 {
         I8F24::from_raw(w as i32)
     }
     fn to_telemetry(self, frac_bits: u32) -> i16 {
-        let v = self.to_raw() >> (24u32.saturating_sub(frac_bits));
+        let v = self.to_raw() >> (24 - frac_bits.min(MAX_FRAC_BITS));
         v.clamp(i32::from(i16::MIN), i32::from(i16::MAX)) as i16
     }
 }
@@ -93,5 +97,10 @@ mod tests {
         assert_eq!(f32::NAN.to_telemetry(8), 0);
         // The fixed-point scalar's whole range fits 8 fractional bits.
         assert_eq!(I8F24::from_raw(i32::MAX).to_telemetry(8), i16::MAX);
+        // Any frac_bits is total: beyond 15 it is taken as 15 in both scalars.
+        for bits in [15, 16, 31, 32, 33, u32::MAX] {
+            assert_eq!(0.5f32.to_telemetry(bits), 1 << 14, "{bits}");
+            assert_eq!(I8F24::from_f64(0.5).to_telemetry(bits), 1 << 14, "{bits}");
+        }
     }
 }
