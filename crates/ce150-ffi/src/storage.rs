@@ -28,7 +28,8 @@ const MAGIC: u32 = 0xCE15_0100;
 /// The byte by which a state's magic word is its controller's rotated.
 const STATE_ROTATION: u32 = 8;
 
-/// What a block holds, after the magic word.
+/// What a block holds, after the magic word. Each state's kind is its controller's plus one
+/// ([`magic_of`] relies on it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u32)]
 pub(crate) enum Kind {
@@ -100,10 +101,12 @@ pub(crate) unsafe fn init<O, T>(
 /// state's rotated back names its own controller.
 #[inline(always)]
 pub(crate) const fn magic_of(kind: Kind) -> u32 {
+    // Not recursive (a state's controller is the kind before it), so that it is inlined and
+    // folds to a constant: a call each step otherwise, a dozen instructions on a Cortex-M4F.
     match kind {
-        Kind::StateF32 => magic_of(Kind::ControllerF32).rotate_left(STATE_ROTATION),
-        Kind::StateF64 => magic_of(Kind::ControllerF64).rotate_left(STATE_ROTATION),
-        Kind::StateQ24 => magic_of(Kind::ControllerQ24).rotate_left(STATE_ROTATION),
+        Kind::StateF32 | Kind::StateF64 | Kind::StateQ24 => {
+            (MAGIC | (kind as u32 - 1)).rotate_left(STATE_ROTATION)
+        }
         _ => MAGIC | kind as u32,
     }
 }
@@ -206,6 +209,10 @@ mod tests {
             assert_eq!(passed, 1);
         }
         assert_eq!(magic_of(Kind::StateF32), 0x1501_02CE);
+        for (controller, state) in flavours {
+            assert_eq!(magic_of(controller), 0xCE15_0100 | controller as u32);
+            assert_eq!(magic_of(state), magic_of(controller).rotate_left(8));
+        }
     }
 
     /// The smallest block is the smallest opaque type of the header.
