@@ -99,14 +99,11 @@ for t in "${targets[@]}"; do
   else
     board=m0 opt=z scalar=I8F24 entry=ce150_q24_step machine="-machine microbit -cpu cortex-m0"
   fi
-  # The target, 5 % above the firmware's figure: asserted on the M0 (2026-12-15: SysTick
-  # 2 519.5 against 2 499.2, +0.8 %; traced 2 514.5 against 2 479.4, +1.4 %). MISSED on the
-  # M4F, which is held to a regression bound of +7 % instead: SysTick 524.6 against 497.8
-  # (+5.4 %), traced 512.1 against 481.2 (+6.4 %). The C step grew by 12.8 instructions with
-  # the merge of the lqr preset and by 5 more when the state's `bool` was made to be read only
-  # after the magic words (before, a place past a smaller block was formed: undefined behaviour).
+  # The target, 5 % above the firmware's figure, asserted on both boards (2026-12-15: M4F
+  # SysTick 514.7 against 497.8, +3.4 %, traced 502.1 against 481.2, +4.3 %; M0 SysTick 2 505.0
+  # against 2 499.2, +0.2 %, traced 2 500.3 against 2 479.4, +0.8 %). The M4F's traced figure
+  # has 3 instructions to spare: the C boundary's checks are about 22 on its common path.
   bound=1.05 traced_bound=1.05
-  if [ "$board" = m4f ]; then bound=1.07 traced_bound=1.07; fi
   if planted cost; then bound=0 traced_bound=0; fi
   # The Rust firmware on the same board with its step's report kept: its replay checksum,
   # SysTick cost and traced cost. In scripts/check-firmware.sh's target directory, whose
