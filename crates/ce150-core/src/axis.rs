@@ -265,14 +265,16 @@ impl<S: Scalar> Axis<S> {
     }
 
     /// What drives the rig, MU: the rotor speed the motor model predicts where the law has
-    /// one (the command through the motors' double lag: what a still rig's encoder must
-    /// follow once it moves, without the compensator's chatter), else the last command.
+    /// one (the actuator-aware DOB-SMC's, and LQI's estimator's: the command through the
+    /// motors' double lag, what a still rig's encoder must follow once it moves, without the
+    /// command's chatter), else the last command.
     #[inline(always)]
     pub fn drive(&self, s: &AxisState<S>) -> S {
         match &self.law {
             Law::DobSmc {
                 actuator: Some(_), ..
-            } => s.actuator.motor[1],
+            }
+            | Law::Lqi(_) => s.actuator.motor[1],
             _ => s.u,
         }
     }

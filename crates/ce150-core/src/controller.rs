@@ -43,9 +43,9 @@ pub struct FaultPolicy {
     /// How long a reading may stay the same while what drives the rig has moved away from
     /// what drove it when the reading last changed, s; 0 disables the stuck-encoder check.
     /// What drives the rig is the rotor speed the motor model predicts where the law has one
-    /// (the actuator-aware laws: the command through the motors' double lag, without the lag
-    /// compensator's chatter, which on a noise-free quantised encoder moved the raw command by
-    /// 0.3 MU for seconds on a still rig), else the command. Default 4·max(T₁, T₂) + 0.1 s =
+    /// (the actuator-aware laws, and LQI's estimator: the command through the motors' double
+    /// lag, without the command's chatter, which on a noise-free quantised encoder moved the
+    /// raw command by 0.3 MU for seconds on a still rig), else the command. Default 4·max(T₁, T₂) + 0.1 s =
     /// 1.3 s: the motors' double lag delivers 91 % of a change in 4 T, and the rig then moves
     /// one count within 0.1 s.
     pub stuck_time: f64,

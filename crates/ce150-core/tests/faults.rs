@@ -279,10 +279,11 @@ fn an_in_range_glitch_is_rejected_as_a_jump() {
 
 /// The elevation encoder sticks at 0.6 s (it keeps reading the value it had) while the rig is
 /// commanded on: with the default policy, detected once what drives the rig (the motor model's
-/// rotor speed where the law has one, else the command) has moved away and the reading has
-/// not followed for the stuck time, then bridged and cut, so the motors do not sit at full
-/// scale against a stop. Detected 2.5 s after sticking (actuator-aware) and 7.1 s (dob, whose
-/// α = 1 law winds slowly); the PID's command moves too slowly to be detected in 12 s.
+/// rotor speed where the law has one, `lqr`'s estimator's too, else the command) has moved
+/// away and the reading has not followed for the stuck time, then bridged and cut, so the
+/// motors do not sit at full scale against a stop. Detected 2.5 s after sticking
+/// (actuator-aware), 3.0 s (lqr) and 7.1 s (dob, whose α = 1 law winds slowly); the PID's
+/// command moves too slowly to be detected in 12 s.
 #[test]
 fn a_stuck_encoder_is_detected_and_cut() {
     let policy = ce150_core::FaultPolicy::default();
@@ -290,6 +291,7 @@ fn a_stuck_encoder_is_detected_and_cut() {
     for (p, within) in [
         (Preset::ActuatorAware, 3.0),
         (Preset::Dob, 7.5),
+        (Preset::Lqr, 3.5),
         (Preset::Pid, f64::INFINITY),
     ] {
         let mut held = None;
