@@ -45,9 +45,9 @@ pub struct FaultPolicy {
     /// What drives the rig is the rotor speed the motor model predicts where the law has one
     /// (the actuator-aware laws, and LQI's estimator: the command through the motors' double
     /// lag, without the command's chatter, which on a noise-free quantised encoder moved the
-    /// raw command by 0.3 MU for seconds on a still rig), else the command. Default 4·max(T₁, T₂) + 0.1 s =
-    /// 1.3 s: the motors' double lag delivers 91 % of a change in 4 T, and the rig then moves
-    /// one count within 0.1 s.
+    /// raw command by 0.3 MU for seconds on a still rig), else the command. Default
+    /// 4·max(T₁, T₂) + 0.1 s = 1.3 s: the motors' double lag delivers 91 % of a change in 4 T,
+    /// and the rig then moves one count within 0.1 s.
     pub stuck_time: f64,
     /// The change of what drives the rig (see `stuck_time`) that must move it (elevation,
     /// azimuth), MU: more than the coupling torques and friction a still rig's controller may
