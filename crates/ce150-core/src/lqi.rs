@@ -415,6 +415,28 @@ mod tests {
         }
     }
 
+    /// The stuck-encoder check is fed what the estimator's motor model predicts, not the raw
+    /// command: after a reference step the command moves, the modelled rotor speed follows
+    /// through the double lag.
+    #[test]
+    fn the_stuck_check_sees_the_motor_model_not_the_command() {
+        let c = lqi(1);
+        let ax = Axis::<f64>::new(&axis_cfg(1), 1e-3).unwrap();
+        let mut s = ax.init(0.0, c.command);
+        // 0.2 s into the filtered reference's rise (2026-12-15: the command 0.090 MU off its
+        // start, the modelled rotor speed 0.0043).
+        for _ in 0..200 {
+            ax.step(&mut s, 0.0, 0.3);
+        }
+        let (u, drive) = (s.u, ax.drive(&s));
+        assert_eq!(drive, s.actuator.motor[1]);
+        assert!((u - c.command).abs() > 0.05, "the command has moved: {u}");
+        assert!(
+            (drive - c.command).abs() < 0.2 * (u - c.command).abs(),
+            "the rotor speed lags: {drive} vs {u}"
+        );
+    }
+
     /// Anti-windup: with the angle held away from the reference the command saturates, and the
     /// back-calculation settles the integral term where k_i e = (u − u_sat)/T_t, instead of
     /// winding up without bound.

@@ -275,7 +275,9 @@ fn check_bridging<S: Scalar>(preset: Preset) {
 /// resolution (2⁻²⁴ rad) through the differentiator times 1/dt: one sample's measurement
 /// 1.7 resolution steps off (10⁻⁷ rad, no fault, nothing bridged) moves the run by as much as
 /// bridging one sample in 500 does (0.357°), while in f64 it moves it by less than 10⁻⁴°. What
-/// sets the paper's I8F24 figures is this, not the bridge's accuracy.
+/// sets the paper's I8F24 figures is this, not the bridge's accuracy. (A sign law made less
+/// sensitive would fail this test: an improvement, to be taken with `paper`'s exemption from
+/// the bridge bound above.)
 #[test]
 fn the_fixed_point_sign_law_moves_on_one_resolution_step() {
     fn off_by<S: Scalar>(by: f64) -> Compare {

@@ -102,7 +102,7 @@ pub(crate) unsafe fn init<O, T>(
 #[inline(always)]
 pub(crate) const fn magic_of(kind: Kind) -> u32 {
     // Not recursive (a state's controller is the kind before it), so that it is inlined and
-    // folds to a constant: a call each step otherwise, a dozen instructions on a Cortex-M4F.
+    // folds to a constant: a call each step otherwise, about ten instructions on a Cortex-M4F.
     match kind {
         Kind::StateF32 | Kind::StateF64 | Kind::StateQ24 => {
             (MAGIC | (kind as u32 - 1)).rotate_left(STATE_ROTATION)

@@ -40,7 +40,7 @@ pub use wire::{
     CHECK_LEN, DecodeError, Deframer, EncodeError, MAX_ENCODED, MAX_RAW, SCRAMBLE, decode,
     decode_in_place, decode_raw, encode, encode_raw, encode_wire,
 };
-pub use word::{MAX_FRAC_BITS, Word, float_telemetry};
+pub use word::{Word, float_telemetry};
 
 /// The frame format's version, the first byte of every frame. A frame of another version is
 /// rejected ([`DecodeError::Version`]). Version 1 ended frames with a CRC-16; version 2 with

@@ -14,17 +14,17 @@ pub trait Word: Scalar {
     /// From the raw word.
     fn from_word(w: u32) -> Self;
     /// As telemetry: in units of 2^-`frac_bits`, rounded toward −∞ (fixed point) or zero
-    /// (float), saturated to the 16 bits (NaN: 0). `frac_bits` above [`MAX_FRAC_BITS`] is taken
-    /// as it (an `i16` has no more value bits), so no shift can overflow.
+    /// (float), saturated to the 16 bits (NaN: 0). Total for any `frac_bits` (no shift can
+    /// overflow); exact units up to 127 fractional bits for floats, for any in fixed point.
     fn to_telemetry(self, frac_bits: u32) -> i16;
 }
 
-/// The most fractional bits a telemetry word can carry: the value bits of an `i16`.
-pub const MAX_FRAC_BITS: u32 = 15;
-
-/// A float as telemetry (`as` saturates and takes NaN to 0).
+/// A float as telemetry (`as` saturates and takes NaN to 0). The scale 2^`frac_bits` is built
+/// from its exponent bits, exact up to 2^127 (beyond, it stays 2^127: every value that is not
+/// tiny saturates there anyway).
 pub fn float_telemetry(x: f32, frac_bits: u32) -> i16 {
-    (x * (1u32 << frac_bits.min(MAX_FRAC_BITS)) as f32) as i16
+    let scale = f32::from_bits((127 + frac_bits.min(127)) << 23);
+    (x * scale) as i16
 }
 
 impl Word for f32 {
@@ -63,8 +63,15 @@ impl Word for I8F24 {
         I8F24::from_raw(w as i32)
     }
     fn to_telemetry(self, frac_bits: u32) -> i16 {
-        let v = self.to_raw() >> (24 - frac_bits.min(MAX_FRAC_BITS));
-        v.clamp(i32::from(i16::MIN), i32::from(i16::MAX)) as i16
+        let raw = i64::from(self.to_raw());
+        // Fewer fractional bits than the scalar's 24: a shift right (toward −∞); more: a shift
+        // left, capped at 32, past which any nonzero word saturates anyway.
+        let v = if frac_bits <= 24 {
+            raw >> (24 - frac_bits)
+        } else {
+            raw << (frac_bits - 24).min(32)
+        };
+        v.clamp(i64::from(i16::MIN), i64::from(i16::MAX)) as i16
     }
 }
 
@@ -97,10 +104,21 @@ mod tests {
         assert_eq!(f32::NAN.to_telemetry(8), 0);
         // The fixed-point scalar's whole range fits 8 fractional bits.
         assert_eq!(I8F24::from_raw(i32::MAX).to_telemetry(8), i16::MAX);
-        // Any frac_bits is total: beyond 15 it is taken as 15 in both scalars.
-        for bits in [15, 16, 31, 32, 33, u32::MAX] {
-            assert_eq!(0.5f32.to_telemetry(bits), 1 << 14, "{bits}");
-            assert_eq!(I8F24::from_f64(0.5).to_telemetry(bits), 1 << 14, "{bits}");
+        // More fractional bits than an i16's 15 value bits keep their units: 0.25 in units of
+        // 2^-16 is 16 384, 0.5 saturates; any frac_bits is total, in both scalars.
+        assert_eq!(0.25f32.to_telemetry(16), 16_384);
+        assert_eq!(I8F24::from_f64(0.25).to_telemetry(16), 16_384);
+        assert_eq!(0.5f32.to_telemetry(16), i16::MAX);
+        assert_eq!(I8F24::from_f64(0.5).to_telemetry(16), i16::MAX);
+        // The fixed point's smallest step, 2^-24, in units of 2^-26 and 2^-40.
+        assert_eq!(I8F24::from_raw(1).to_telemetry(26), 4);
+        assert_eq!(I8F24::from_raw(-1).to_telemetry(40), i16::MIN);
+        assert_eq!((2f32.powi(-30)).to_telemetry(40), 1024);
+        for bits in [31, 32, 33, 127, 128, u32::MAX] {
+            assert_eq!(0.5f32.to_telemetry(bits), i16::MAX, "{bits}");
+            assert_eq!(0f32.to_telemetry(bits), 0, "{bits}");
+            assert_eq!(I8F24::from_f64(-0.5).to_telemetry(bits), i16::MIN, "{bits}");
+            assert_eq!(I8F24::from_raw(0).to_telemetry(bits), 0, "{bits}");
         }
     }
 }
