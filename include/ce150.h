@@ -526,11 +526,6 @@ typedef void (*ce150_disturbance_fn)(double t, void *user, double *d);
 #define CE150_ERR_FOREIGN_STATE 10
 
 /**
- * A state block's contents are not a state (a corrupted copy): nothing was done.
- */
-#define CE150_ERR_CORRUPT_STATE 11
-
-/**
  * The field is NaN or infinite.
  */
 #define CE150_ERR_CONFIG_NON_FINITE 20

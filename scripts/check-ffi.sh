@@ -99,15 +99,10 @@ for t in "${targets[@]}"; do
   else
     board=m0 opt=z scalar=I8F24 entry=ce150_q24_step machine="-machine microbit -cpu cortex-m0"
   fi
-  # The target, 5 % above the firmware's figure, asserted on both boards for the SysTick
-  # replay and on the M0 for the traced loop (2026-12-15: M4F SysTick 515.8 against 491.7,
-  # +4.9 %; M0 SysTick 2 500.2 against 2 509.0, -0.4 %, traced 2 495.5 against 2 489.2,
-  # +0.3 %). MISSED on the M4F's traced loop, held to a regression bound of +7 % instead: 503.0
-  # against 475.0, +5.9 %. It was +4.3 % (502.1 against 481.2) until the stuck check's change of
-  # issue #22 made the firmware's step 6 instructions cheaper and the C step's none; the C
-  # boundary adds about 37 instructions on the M4F's common path, 21 net of the firmware's report.
+  # The target, 5 % above the firmware's figure, asserted on both boards (2026-12-15: M4F
+  # SysTick 493.7 against 492.8, +0.2 %, traced 481.0 against 475.0, +1.3 %; M0 SysTick 2 494.0
+  # against 2 490.0, +0.2 %, traced 2 489.2 against 2 470.0, +0.8 %).
   bound=1.05 traced_bound=1.05
-  if [ "$board" = m4f ]; then traced_bound=1.07; fi
   if planted cost; then bound=0 traced_bound=0; fi
   # The Rust firmware on the same board with its step's report kept: its replay checksum,
   # SysTick cost and traced cost. In scripts/check-firmware.sh's target directory, whose

@@ -107,23 +107,27 @@ for preset in ${CE150_FIRMWARE_PRESETS:-actuator-aware robust lqr}; do
     # skipped estimator column (issue #16): actuator-aware M4F 470.7 / 516, M0 2 474.5 (the
     # target, met, is the bound) / 2 574; M0 flash 7 966 B, the target met (every preset's M0
     # binary: the same code). With lqr's stuck check on its motor model (issue #22, the same
-    # day): M4F 471.7 / 513, M0 2 471.8 / 2 575, M0 flash 7 990 B; the bounds kept.
+    # day): M4F 471.7 / 513, M0 2 471.8 / 2 575, M0 flash 7 990 B; with the state's cut flag a
+    # word (the C API's step, the same day): M4F 472.8 / 513, M0 2 479.8 / 2 584, M0 flash
+    # 8 010 B; the bounds kept.
     if [ "$t" = thumbv7em-none-eabihf ]; then
       machine="-machine mps2-an386 -cpu cortex-m4"; scalar=F32; flags=""
       target_instructions=400 max_instructions=495 max_worst=542 target_flash=8192 max_flash=8192
       # robust (its extended-state observer and command low-pass): 490.6 / 527 (issue #22:
-      # 490.6 / 523).
+      # 490.6 / 523; the cut flag a word: 491.5 / 523).
       if [ "$preset" = robust ]; then max_instructions=516 max_worst=554; fi
-      # lqr: 382.2 (the target, met, is the bound) / 427 (issue #22: 380.0 / 415).
+      # lqr: 382.2 (the target, met, is the bound) / 427 (issue #22: 380.0 / 415; the cut
+      # flag a word: 381.0 / 415).
       if [ "$preset" = lqr ]; then max_instructions=400 max_worst=449; fi
     else
       machine="-machine microbit -cpu cortex-m0"; scalar=I8F24; flags="--no-float"
       target_instructions=2500 max_instructions=2500 max_worst=2703 target_flash=8192 max_flash=8192
       # robust: 2 665.5 / 2 710 (2 776.8 / 2 823 before issue #16's changes; issue #22:
-      # 2 663.0 / 2 711).
+      # 2 663.0 / 2 711; the cut flag a word: 2 671.0 / 2 720).
       if [ "$preset" = robust ]; then max_instructions=2799 max_worst=2846; fi
       # lqr: 2 491.5 (the target, met, is the bound) / 2 563 (issue #22, its stuck check on
-      # its motor model: 2 487.2 / 2 554; 2 693.5 / 2 766 before a gain's
+      # its motor model: 2 487.2 / 2 554; the cut flag a word: 2 495.0 / 2 561; 2 693.5 / 2 766
+      # before a gain's
       # shift became an enum and the estimator's zero δq̂ column was skipped; 2 829.5 / 2 902
       # before its rows were formed in one pass and inlined into the axis step).
       if [ "$preset" = lqr ]; then max_instructions=2500 max_worst=2691; fi

@@ -206,8 +206,10 @@ pub struct ControllerState<S> {
     pub monitor: [MonitorState<S>; 2],
     /// Fill of the bad-sample bucket, 0 to `hold_samples`.
     pub fault_level: u32,
-    /// The commands are cut (decaying to zero thrust) until the bucket has drained.
-    pub cut: bool,
+    /// Nonzero while the commands are cut (decaying to zero thrust), until the bucket has
+    /// drained; the controller writes 0 or 1. A word, not a `bool`, so that every bit pattern
+    /// of the state is one (a copy restored by C from bytes cannot hold an invalid value).
+    pub cut: u32,
     /// The configuration's tag ([`Controller::tag`]).
     pub tag: u32,
 }
@@ -484,7 +486,7 @@ impl<S: Scalar> Controller<S> {
             axes,
             monitor: [monitor(0), monitor(1)],
             fault_level: 0,
-            cut: false,
+            cut: 0,
             tag: self.tag,
         }
     }
@@ -577,7 +579,7 @@ impl<S: Scalar> Controller<S> {
         } else {
             (q[0], q[1])
         };
-        let cut = if s.cut { Some(self.decay) } else { None };
+        let cut = if s.cut != 0 { Some(self.decay) } else { None };
         let [ax0, ax1] = &self.axes;
         let e = ax0.step_applying(a0, q0, r[0], r_ok[0], cut);
         let a = ax1.step_applying(a1, q1, r[1], r_ok[1], cut);
@@ -588,7 +590,7 @@ impl<S: Scalar> Controller<S> {
             axes: [e, a],
             fault,
             rejected: [bad0, bad1],
-            mode: if s.cut {
+            mode: if s.cut != 0 {
                 FaultMode::Cut
             } else if fault {
                 FaultMode::Bridging
@@ -647,7 +649,7 @@ impl<S: Scalar> Controller<S> {
     fn faulted(
         &self,
         level: &mut u32,
-        cut: &mut bool,
+        cut: &mut u32,
         st: [&mut AxisState<S>; 2],
         m: [&mut MonitorState<S>; 2],
         q: [S; 2],
@@ -660,12 +662,12 @@ impl<S: Scalar> Controller<S> {
                 self.hold_samples
             };
             if *level >= self.hold_samples {
-                *cut = true;
+                *cut = 1;
             }
         } else if *level > 0 {
             *level -= 1;
             if *level == 0 {
-                *cut = false;
+                *cut = 0;
             }
         }
         let [s0, s1] = st;

@@ -12,7 +12,7 @@ use ce150_scalar_f32::F32;
 
 use crate::config::{self, ce150_config};
 use crate::status::{
-    CE150_ERR_CORRUPT_STATE, CE150_ERR_FOREIGN_STATE, CE150_ERR_NON_FINITE, CE150_ERR_NULL,
+    CE150_ERR_FOREIGN_STATE, CE150_ERR_NON_FINITE, CE150_ERR_NOT_INITIALISED, CE150_ERR_NULL,
     CE150_OK, Refusal, ce150_error, ce150_status, report,
 };
 use crate::storage::{self, Block, CE150_ALIGN, Kind};
@@ -401,8 +401,9 @@ unsafe fn refuse<F: Flavour, OC, OS>(
         .and_then(|_| unsafe { storage::check::<OS, ControllerState<F::S>>(st, F::STATE) })
     {
         Err(e) => e,
-        // Both blocks initialised: the state's `bool` is what failed.
-        Ok(_) => CE150_ERR_CORRUPT_STATE,
+        // Both blocks initialised and of this flavour, which the step's test already said
+        // they are not: only a caller writing them during the call gets here.
+        Ok(_) => CE150_ERR_NOT_INITIALISED,
     };
     let zero = F::output(
         [F::C::default(); 2],
@@ -451,8 +452,7 @@ unsafe fn step<F: Flavour, OC, OS, const INTERNALS: bool>(
     out: *mut F::Output,
     internals: *mut F::Internals,
 ) -> ce150_status {
-    // The checks of `controller` and `storage::check`, and the state's `bool`, folded into
-    // two branches to a cold path that works out which failed: as separate branches they cost
+    // The checks of `controller` and `storage::check` folded into two branches to a cold path that works out which failed: as separate branches they cost
     // the step a fifth more instructions on a Cortex-M4F (the compiler spilled around them).
     let pointers = !out.is_null()
         & !ctl.is_null()
@@ -467,14 +467,11 @@ unsafe fn step<F: Flavour, OC, OS, const INTERNALS: bool>(
     // SAFETY: both non-null and aligned (above) and, by the caller's contract, readable for
     // at least a block header, which every kind of block starts with (asserted in `storage`).
     // The magic words are read as plain integers (every bit pattern is one), no reference
-    // formed, before anything else of either block is trusted; only once they say the state
-    // block is of this kind (`&&`) is the place of its `bool` formed and its byte read (0 or
-    // 1), so that a smaller block of another kind, cast by the caller, is neither projected
-    // past nor read in its padding.
-    let valid = unsafe {
-        storage::pair(F::CONTROLLER, storage::magic(c), storage::magic(s)) == 0
-            && (&raw const (*s).body.cut).cast::<u8>().read() <= 1
-    };
+    // formed, before anything else of either block is trusted. Once they say the blocks are
+    // of this kind, the state needs no further test: it has no field with invalid bit
+    // patterns (`ControllerState::cut` is a word, not a `bool`), so any bytes a caller
+    // restored are a state, at worst with wrong numbers, which the step is total for.
+    let valid = unsafe { storage::pair(F::CONTROLLER, storage::magic(c), storage::magic(s)) == 0 };
     if !valid {
         // SAFETY: the caller's contracts.
         return unsafe { refuse::<F, OC, OS>(ctl, st, out) };

@@ -34,8 +34,6 @@ pub const CE150_ERR_GAIN_NOT_IN_LAW: ce150_status = 9;
 /// The state was made by another controller configuration: the step commanded zero thrust and
 /// left the state as it was; start again with `ce150_*_reset`.
 pub const CE150_ERR_FOREIGN_STATE: ce150_status = 10;
-/// A state block's contents are not a state (a corrupted copy): nothing was done.
-pub const CE150_ERR_CORRUPT_STATE: ce150_status = 11;
 /// The field is NaN or infinite.
 pub const CE150_ERR_CONFIG_NON_FINITE: ce150_status = 20;
 /// The field must be greater than zero.
@@ -148,7 +146,6 @@ pub fn message(status: ce150_status) -> &'static CStr {
         CE150_ERR_AXIS => c"axis must be 0 (elevation) or 1 (azimuth)",
         CE150_ERR_GAIN_NOT_IN_LAW => c"the axis's law has no such gain",
         CE150_ERR_FOREIGN_STATE => c"state made by another controller configuration",
-        CE150_ERR_CORRUPT_STATE => c"state block holds no valid state",
         CE150_ERR_CONFIG_NON_FINITE => c"field must be finite",
         CE150_ERR_CONFIG_NON_POSITIVE => c"field must be greater than zero",
         CE150_ERR_CONFIG_NEGATIVE => c"field must not be negative",

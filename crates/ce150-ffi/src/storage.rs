@@ -5,8 +5,9 @@
 //! Reading a block's first word from memory C never initialised is what detects it: C
 //! hands over bytes, and whatever they hold is compared, never trusted. A block whose magic
 //! word is right holds what the initialiser wrote, or a `memcpy` of it (the state blocks are
-//! made to be copied for logging and restore); the state's one field with invalid bit patterns,
-//! a `bool`, is checked on every step as well.
+//! made to be copied for logging and restore). The state has no field with invalid bit patterns
+//! (its cut flag is a word, not a `bool`), so a corrupted copy is still a state: it can hold
+//! wrong numbers, never undefined behaviour.
 
 use core::mem::{align_of, size_of};
 
@@ -19,11 +20,14 @@ use crate::status::{
 /// the library is built for (the opaque types in the header have it already).
 pub const CE150_ALIGN: usize = 8;
 
-/// `0xCE15` and the block layout's version (01) in the upper 24 bits, the [`Kind`] in the low
-/// byte: blocks of another layout or kind read as uninitialised, with one comparison. A state
-/// block's magic word is its controller's rotated left by a byte ([`magic_of`]), so that a step
-/// checks both blocks' magic words with one comparison with zero ([`pair`]).
-const MAGIC: u32 = 0xCE15_0100;
+/// The block layout's version (`0xC`, the high nibble) and the [`Kind`] (the low nibble) make a
+/// byte `v`; a block's magic word is `v` in bytes 1 and 3 (`0xv00v00`): blocks of another
+/// layout or kind read as uninitialised, with one comparison. The pattern is one of the Thumb-2
+/// immediates, so the step compares with it without making a 32-bit constant (two instructions
+/// for each of the two words on a Cortex-M4F). A state block's magic word is its controller's
+/// rotated left by a byte (`0x00v00v`, [`magic_of`]), so that a step checks both blocks' magic
+/// words with one comparison with zero ([`pair`]).
+const VERSION: u32 = 0xC0;
 
 /// The byte by which a state's magic word is its controller's rotated.
 const STATE_ROTATION: u32 = 8;
@@ -95,20 +99,26 @@ pub(crate) unsafe fn init<O, T>(
     Ok(())
 }
 
-/// The magic word of a block of `kind`: `MAGIC | kind`, except for a state, whose word is its
-/// controller's rotated left by [`STATE_ROTATION`] bits (`0x1501_02CE` for a `float` one). No
-/// word rotated right by that is another kind's: every other word starts with `0xCE15`, and a
-/// state's rotated back names its own controller.
+/// The magic word of a block of `kind`: `0xv00v00` with `v` = [`VERSION`] | kind, except for a
+/// state, whose word is its controller's rotated left by [`STATE_ROTATION`] bits (`0x00C200C2`
+/// for a `float` one). No word rotated right by that is another kind's: every other word has
+/// its low byte zero, and a state's rotated back names its own controller.
 #[inline(always)]
 pub(crate) const fn magic_of(kind: Kind) -> u32 {
     // Not recursive (a state's controller is the kind before it), so that it is inlined and
     // folds to a constant: a call each step otherwise, about ten instructions on a Cortex-M4F.
     match kind {
         Kind::StateF32 | Kind::StateF64 | Kind::StateQ24 => {
-            (MAGIC | (kind as u32 - 1)).rotate_left(STATE_ROTATION)
+            word(VERSION | (kind as u32 - 1)).rotate_left(STATE_ROTATION)
         }
-        _ => MAGIC | kind as u32,
+        _ => word(VERSION | kind as u32),
     }
+}
+
+/// The byte `v` in bytes 1 and 3.
+#[inline(always)]
+const fn word(v: u32) -> u32 {
+    (v << 8) | (v << 24)
 }
 
 /// Zero if and only if `controller` is the magic word of a controller block of kind `kind` and
@@ -208,9 +218,12 @@ mod tests {
             }
             assert_eq!(passed, 1);
         }
-        assert_eq!(magic_of(Kind::StateF32), 0x1501_02CE);
+        assert_eq!(magic_of(Kind::StateF32), 0x00C2_00C2);
         for (controller, state) in flavours {
-            assert_eq!(magic_of(controller), 0xCE15_0100 | controller as u32);
+            assert_eq!(
+                magic_of(controller),
+                0xC000_C000 | ((controller as u32) * 0x0100_0100)
+            );
             assert_eq!(magic_of(state), magic_of(controller).rotate_left(8));
         }
     }

@@ -381,7 +381,9 @@ static void bad_inputs(void) {
     CHECK(out.u1 == 0.0f && out.mode == CE150_MODE_FOREIGN_STATE, "foreign state");
   }
   {
-    /* A corrupted copy: the bool's byte is not 0 or 1 (found by flipping every byte). */
+    /* A corrupted copy, every byte in turn: a wrong magic word is refused (the first 4
+       bytes), any other byte is still a state (no field has invalid bit patterns), stepped
+       with finite commands inside the limits; never undefined behaviour (the sanitizers). */
     int refused = 0;
     for (size_t i = 0; i < sizeof st; i++) {
       ce150_f32_state bad;
@@ -389,9 +391,12 @@ static void bad_inputs(void) {
       ((unsigned char *)&bad)[i] = 0x7f;
       ce150_status s = ce150_f32_step(&ctl, &bad, 0, 0, 0, 0, &out);
       CHECK(isfinite(out.u1) && isfinite(out.u2), "byte %zu: commands not finite", i);
-      refused += s == CE150_ERR_CORRUPT_STATE;
+      CHECK(fabsf(out.u1) <= 1.0f && fabsf(out.u2) <= 1.0f, "byte %zu: commands past 1", i);
+      refused += s == CE150_ERR_NOT_INITIALISED;
+      CHECK(s == CE150_ERR_NOT_INITIALISED || s == CE150_OK || s == CE150_ERR_FOREIGN_STATE,
+            "byte %zu: status %d", i, (int)s);
     }
-    CHECK(refused == 1, "%d corrupted bytes refused, expected the bool's one", refused);
+    CHECK(refused == 4, "%d corrupted bytes refused, expected the magic word's 4", refused);
   }
 
   /* The plant. */
