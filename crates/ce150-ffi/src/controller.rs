@@ -452,8 +452,9 @@ unsafe fn step<F: Flavour, OC, OS, const INTERNALS: bool>(
     out: *mut F::Output,
     internals: *mut F::Internals,
 ) -> ce150_status {
-    // The checks of `controller` and `storage::check` folded into two branches to a cold path that works out which failed: as separate branches they cost
-    // the step a fifth more instructions on a Cortex-M4F (the compiler spilled around them).
+    // The checks of `controller` and `storage::check` folded into two branches to a cold path
+    // that works out which failed: as separate branches they cost the step a fifth more
+    // instructions on a Cortex-M4F (the compiler spilled around them).
     let pointers = !out.is_null()
         & !ctl.is_null()
         & !st.is_null()
