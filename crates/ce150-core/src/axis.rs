@@ -303,6 +303,7 @@ impl<S: Scalar> Axis<S> {
             Law::DobSmc { .. } | Law::Lqi(_) => {
                 s.observer.q = q;
                 s.observer.velocity = S::ZERO;
+                s.observer.disturbance_change = S::ZERO;
                 s.difference.q_prev = q;
             }
             Law::Pid(_) => s.difference.q_prev = s.reference.lags[2] - q,

@@ -4,10 +4,15 @@
 //! disturbance estimates follow the measured position with a flat gain at high frequency (l₂ and
 //! l₁: every encoder count is passed on in full), the ESO's estimates roll off as 1/ω above its
 //! bandwidth, so quantisation and noise reach the command attenuated.
+//!
+//! With `rate_bandwidth` set the disturbance is modelled as a ramp (a fourth state, its rate):
+//! the generalised-PI observer. A constant-disturbance model leaves an error growing as ω/ω_o
+//! on a disturbance of frequency ω; the ramp model's grows as (ω/ω_o)², so a slow gust is
+//! followed at a bandwidth low enough to keep the encoder's quantum out of the command.
 
-use nalgebra::{Matrix3, RowVector3, Vector3};
+use nalgebra::{Matrix3, Matrix4, RowVector3, RowVector4, Vector3, Vector4};
 
-use crate::error::{ConfigError, gain, positive};
+use crate::error::{ConfigError, gain, non_negative, positive};
 use crate::observer::{Estimate, ObserverState};
 use crate::scalar::Scalar;
 
@@ -17,6 +22,10 @@ pub struct EsoConfig {
     /// ω_o, rad/s: the observer's three error poles sit at e^(−ω_o·dt) (a continuous triple
     /// pole at −ω_o).
     pub bandwidth: f64,
+    /// ω_r, rad/s: with a positive value the disturbance is a ramp (ḋ = r, ṙ = 0), its rate
+    /// estimated as a fourth state whose error pole sits at e^(−ω_r·dt); 0 models it as a
+    /// constant (three states). Default 0.
+    pub rate_bandwidth: f64,
 }
 
 /// The discrete ESO, gains computed once.
@@ -27,14 +36,21 @@ pub struct EsoConfig {
 /// (Ackermann's formula on the pair (A, CA)). At rest with a = d̂ the prediction is exact, so
 /// the equilibrium holds in any arithmetic.
 ///
+/// With a rate (`rate_bandwidth` > 0) the state has a fourth entry, Δd̂, the disturbance's
+/// change over one sample (rad/s², so that it needs no product): d̂⁻ = d̂ + Δd̂, Δd̂⁻ = Δd̂,
+/// and the fourth eigenvalue sits at e^(−ω_r·dt). Within the sample the position and velocity
+/// see the disturbance held (a model error of r·dt²/2 in v̂, below the encoder's quantum for
+/// any rate the rig can have). Without a rate its gain is zero and Δd̂ stays zero: the update
+/// is the three-state one to the bit.
+///
 /// ```
 /// use ce150_core::{Eso, EsoConfig};
-/// let eso = Eso::<f64>::new(&EsoConfig { bandwidth: 20.0 }, 1e-3).unwrap();
+/// let eso = Eso::<f64>::new(&EsoConfig::constant(20.0), 1e-3).unwrap();
 /// let mut s = eso.state_at(0.2, 0.0);
 /// // A constant disturbance of 0.5 rad/s² (q̈ = a − 0.5), cancelled by a = 0.5: q stays.
 /// for _ in 0..5_000 { eso.update(&mut s, 0.2); eso.apply(&mut s, 0.5); }
 /// assert!((eso.estimate(&s).disturbance - 0.5).abs() < 1e-9);
-/// assert!(Eso::<f64>::new(&EsoConfig { bandwidth: 0.0 }, 1e-3).is_err());
+/// assert!(Eso::<f64>::new(&EsoConfig::constant(0.0), 1e-3).is_err());
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Eso<S: Scalar> {
@@ -42,25 +58,70 @@ pub struct Eso<S: Scalar> {
     dt: S::Gain,
     /// dt²/2, s².
     half_dt2: S::Gain,
-    /// Innovation gains on q̂, v̂ (1/s) and d̂ (1/s², sign included: d̂ += g_d·ε).
+    /// Innovation gains on q̂, v̂ (1/s), d̂ (1/s², sign included: d̂ += g_d·ε) and Δd̂ (1/s²).
     g_q: S::Gain,
     g_v: S::Gain,
     g_d: S::Gain,
+    g_r: S::Gain,
 }
 
 impl EsoConfig {
-    /// Checks the bandwidth: finite, positive, resolved by `dt` (ω_o·dt ≤ 0.5).
+    /// The three-state observer of bandwidth ω_o (rad/s), the disturbance held constant.
+    pub const fn constant(bandwidth: f64) -> Self {
+        Self {
+            bandwidth,
+            rate_bandwidth: 0.0,
+        }
+    }
+
+    /// Checks the bandwidths: finite, ω_o positive and ω_r ≥ 0, resolved by `dt`
+    /// (ω·dt ≤ 0.5).
     pub fn validate(&self, dt: f64) -> Result<(), ConfigError> {
         positive(self.bandwidth, "eso_bandwidth")?;
+        non_negative(self.rate_bandwidth, "eso_rate_bandwidth")?;
         positive(dt, "dt")?;
         if self.bandwidth * dt > 0.5 {
             return Err(ConfigError::SampleTimeTooLong("eso_bandwidth"));
         }
+        if self.rate_bandwidth * dt > 0.5 {
+            return Err(ConfigError::SampleTimeTooLong("eso_rate_bandwidth"));
+        }
         Ok(())
     }
 
-    /// The innovation gains (q̂, v̂, d̂) for sample time `dt`, f64.
-    pub fn gains(&self, dt: f64) -> [f64; 3] {
+    /// The innovation gains (q̂, v̂, d̂, Δd̂) for sample time `dt`, f64.
+    pub fn gains(&self, dt: f64) -> [f64; 4] {
+        if self.rate_bandwidth > 0.0 {
+            self.gains_with_rate(dt)
+        } else {
+            let [g0, g1, g2] = self.gains_constant(dt);
+            [g0, g1, g2, 0.0]
+        }
+    }
+
+    /// The four-state design: Ackermann on (A, CA), φ(z) = (z − p)³(z − p_r).
+    fn gains_with_rate(&self, dt: f64) -> [f64; 4] {
+        #[rustfmt::skip]
+        let a = Matrix4::new(
+            1.0, dt, -0.5 * dt * dt, 0.0,
+            0.0, 1.0, -dt, 0.0,
+            0.0, 0.0, 1.0, 1.0,
+            0.0, 0.0, 0.0, 1.0,
+        );
+        let ca = RowVector4::new(1.0, 0.0, 0.0, 0.0) * a;
+        let o = Matrix4::from_rows(&[ca, ca * a, ca * a * a, ca * a * a * a]);
+        let p = libm::exp(-self.bandwidth * dt);
+        let pr = libm::exp(-self.rate_bandwidth * dt);
+        let m = a - Matrix4::identity() * p;
+        let phi = m * m * m * (a - Matrix4::identity() * pr);
+        let g = match o.try_inverse() {
+            Some(oi) => phi * oi * Vector4::new(0.0, 0.0, 0.0, 1.0),
+            None => Vector4::zeros(),
+        };
+        [g[0], g[1], g[2], g[3]]
+    }
+
+    fn gains_constant(&self, dt: f64) -> [f64; 3] {
         let a = Matrix3::new(1.0, dt, -0.5 * dt * dt, 0.0, 1.0, -dt, 0.0, 0.0, 1.0);
         let c = RowVector3::new(1.0, 0.0, 0.0);
         // Eigenvalues of A − G(CA): Ackermann on (A, CA), G = φ(A) O⁻¹ e₃,
@@ -82,7 +143,7 @@ impl<S: Scalar> Eso<S> {
     /// Builds the observer for sample time `dt` (s), validating the bandwidth.
     pub fn new(cfg: &EsoConfig, dt: f64) -> Result<Self, ConfigError> {
         cfg.validate(dt)?;
-        let [g_q, g_v, g_d] = cfg.gains(dt);
+        let [g_q, g_v, g_d, g_r] = cfg.gains(dt);
         let field = "eso_bandwidth";
         Ok(Self {
             dt: gain::<S>(dt, "dt")?,
@@ -90,6 +151,7 @@ impl<S: Scalar> Eso<S> {
             g_q: gain::<S>(g_q, field)?,
             g_v: gain::<S>(g_v, field)?,
             g_d: gain::<S>(g_d, field)?,
+            g_r: gain::<S>(g_r, "eso_rate_bandwidth")?,
         })
     }
 
@@ -99,6 +161,7 @@ impl<S: Scalar> Eso<S> {
         ObserverState {
             velocity: S::ZERO,
             disturbance,
+            disturbance_change: S::ZERO,
             q,
             a: disturbance,
         }
@@ -123,7 +186,8 @@ impl<S: Scalar> Eso<S> {
         let innovation = q - q_pred;
         s.q = q_pred + innovation.scale(self.g_q);
         s.velocity = v_pred + innovation.scale(self.g_v);
-        s.disturbance = s.disturbance + innovation.scale(self.g_d);
+        s.disturbance = s.disturbance + s.disturbance_change + innovation.scale(self.g_d);
+        s.disturbance_change = s.disturbance_change + innovation.scale(self.g_r);
         self.estimate(s)
     }
 
@@ -151,7 +215,7 @@ mod tests {
             }
             Controller::<f64>::new(&c, 1e-3).err()
         };
-        let eso = |bandwidth| move |d: &mut DobSmcConfig| d.eso = Some(EsoConfig { bandwidth });
+        let eso = |bandwidth| move |d: &mut DobSmcConfig| d.eso = Some(EsoConfig::constant(bandwidth));
         let filter = |tn| {
             move |d: &mut DobSmcConfig| {
                 if let Some(a) = &mut d.actuator {
@@ -191,8 +255,8 @@ mod tests {
     #[test]
     fn the_poles_are_placed() {
         let dt = 1e-3;
-        let cfg = EsoConfig { bandwidth: 30.0 };
-        let [g0, g1, g2] = cfg.gains(dt);
+        let cfg = EsoConfig::constant(30.0);
+        let [g0, g1, g2, _] = cfg.gains(dt);
         let a = Matrix3::new(1.0, dt, -0.5 * dt * dt, 0.0, 1.0, -dt, 0.0, 0.0, 1.0);
         let g = Vector3::new(g0, g1, g2);
         let c = RowVector3::new(1.0, 0.0, 0.0);
@@ -215,5 +279,88 @@ mod tests {
         }
         assert!((eso.estimate(&s).disturbance - 1.0).abs() < 1e-6);
         assert!((s.velocity - v).abs() < 1e-6);
+    }
+
+    /// With the rate state: the four eigenvalues of (I − GC)A are the three at e^(−ω_o·dt)
+    /// and one at e^(−ω_r·dt) ((F − pI)³(F − p_r I) = 0); the constant design has no rate
+    /// gain.
+    #[test]
+    fn the_rate_pole_is_placed() {
+        let dt = 1e-3;
+        let cfg = EsoConfig {
+            bandwidth: 20.0,
+            rate_bandwidth: 5.0,
+        };
+        let g = cfg.gains(dt);
+        #[rustfmt::skip]
+        let a = Matrix4::new(
+            1.0, dt, -0.5 * dt * dt, 0.0,
+            0.0, 1.0, -dt, 0.0,
+            0.0, 0.0, 1.0, 1.0,
+            0.0, 0.0, 0.0, 1.0,
+        );
+        let c = RowVector4::new(1.0, 0.0, 0.0, 0.0);
+        let f = (Matrix4::identity() - Vector4::new(g[0], g[1], g[2], g[3]) * c) * a;
+        let m = f - Matrix4::identity() * libm::exp(-20.0 * dt);
+        let r = m * m * m * (f - Matrix4::identity() * libm::exp(-5.0 * dt));
+        assert!(r.norm() < 1e-12, "{r}");
+        // The rate is corrected the way d̂ is: a position above the prediction is less
+        // disturbance (q̈ = a − d).
+        assert!(g[3] < 0.0 && g[2] < 0.0);
+        assert_eq!(EsoConfig::constant(20.0).gains(dt)[3], 0.0);
+    }
+
+    /// A disturbance ramping at 2 rad/s³ (q̈ = a − d, d = 2t, a = 0): the rate model follows it
+    /// with no lag and learns its rate, the constant model lags it by r·3/ω_o (its type-1 error;
+    /// 0.3 rad/s² at ω_o = 20).
+    #[test]
+    fn a_ramp_is_followed_without_lag() {
+        let dt = 1e-3;
+        let run = |cfg: EsoConfig| {
+            let eso = Eso::<f64>::new(&cfg, dt).unwrap();
+            let mut s = eso.state_at(0.0, 0.0);
+            let (mut q, mut v, mut t) = (0.0, 0.0, 0.0);
+            for _ in 0..4000 {
+                eso.apply(&mut s, 0.0);
+                // Exact over the sample: d = 2t, so q̈ = −2t.
+                q += v * dt - 2.0 * (t * dt * dt / 2.0 + dt * dt * dt / 6.0);
+                v -= 2.0 * (t * dt + dt * dt / 2.0);
+                t += dt;
+                eso.update(&mut s, q);
+            }
+            (eso.estimate(&s).disturbance - 2.0 * t, s.disturbance_change / dt)
+        };
+        let (lag_rate, rate) = run(EsoConfig {
+            bandwidth: 20.0,
+            rate_bandwidth: 5.0,
+        });
+        // The model's held disturbance within a sample leaves a residual of order r·dt.
+        assert!(lag_rate.abs() < 5e-3, "{lag_rate}");
+        assert!((rate - 2.0).abs() < 1e-3, "{rate}");
+        let (lag_constant, rate_constant) = run(EsoConfig::constant(20.0));
+        assert!((lag_constant + 0.3).abs() < 0.01, "{lag_constant}");
+        assert_eq!(rate_constant, 0.0);
+    }
+
+    /// The rate's bandwidth is refused by its own name.
+    #[test]
+    fn a_bad_rate_bandwidth_is_refused_by_name() {
+        let with = |rate_bandwidth| {
+            Eso::<f64>::new(
+                &EsoConfig {
+                    bandwidth: 20.0,
+                    rate_bandwidth,
+                },
+                1e-3,
+            )
+            .err()
+        };
+        assert_eq!(with(0.0), None);
+        assert_eq!(with(-1.0), Some(ConfigError::Negative("eso_rate_bandwidth")));
+        assert_eq!(with(f64::NAN), Some(ConfigError::NonFinite("eso_rate_bandwidth")));
+        assert_eq!(
+            with(600.0),
+            Some(ConfigError::SampleTimeTooLong("eso_rate_bandwidth"))
+        );
     }
 }

@@ -69,7 +69,14 @@ macro_rules! for_each_gain {
                 |a, v| $crate::gains::reduced_observer(a, |o| o.l2 = v);
             eso_bandwidth, "rad/s", $crate::gains::DOB_SMC,
                 "bandwidth of the extended-state observer (replaces the paper's observer)",
-                |a, v| $crate::gains::dob_smc(a, |c| c.eso = Some($crate::EsoConfig { bandwidth: v }));
+                |a, v| $crate::gains::dob_smc(a, |c| {
+                    let rate_bandwidth = c.eso.map_or(0.0, |e| e.rate_bandwidth);
+                    c.eso = Some($crate::EsoConfig { bandwidth: v, rate_bandwidth });
+                });
+            // Only where an axis runs the extended-state observer.
+            eso_rate_bandwidth, "rad/s", $crate::gains::DOB_SMC,
+                "pole of the extended-state observer's disturbance-rate state (0 = constant disturbance)",
+                |a, v| $crate::gains::eso(a, |e| e.rate_bandwidth = v);
             // Gains of the motor model: only where an axis has one.
             compensator_time_constant, "s", $crate::gains::DOB_SMC,
                 "lag compensator's filter time constant T_f (0 = no compensation)",
@@ -123,6 +130,19 @@ pub fn dob_smc(a: &mut AxisConfig, f: impl FnOnce(&mut crate::DobSmcConfig)) -> 
             true
         }
         crate::LawConfig::Pid(_) | crate::LawConfig::Lqi(_) => false,
+    }
+}
+
+/// Applies `f` to a DOB-SMC axis's extended-state observer; false without one or for another
+/// law.
+#[doc(hidden)]
+pub fn eso(a: &mut AxisConfig, f: impl FnOnce(&mut crate::EsoConfig)) -> bool {
+    match &mut a.law {
+        crate::LawConfig::DobSmc(crate::DobSmcConfig { eso: Some(e), .. }) => {
+            f(e);
+            true
+        }
+        _ => false,
     }
 }
 

@@ -69,6 +69,9 @@ pub struct ObserverState<S> {
     pub velocity: S,
     /// d̂ = τ̂_dis/a_N, rad/s².
     pub disturbance: S,
+    /// Δd̂, the disturbance's change over one sample, rad/s²: the extended-state observer's
+    /// rate state ([`crate::EsoConfig::rate_bandwidth`]); zero otherwise.
+    pub disturbance_change: S,
     /// Position at that sample, rad.
     pub q: S,
     /// Acceleration applied since, rad/s².
@@ -129,6 +132,7 @@ impl<S: Scalar> DisturbanceObserver<S> {
         ObserverState {
             velocity: S::ZERO,
             disturbance,
+            disturbance_change: S::ZERO,
             q,
             a: disturbance,
         }

@@ -473,7 +473,7 @@ fn robust_at(bandwidth: f64, tn: f64) -> ControllerConfig {
     let mut cfg = ControllerConfig::preset(Preset::Robust, &Params::default());
     for a in [&mut cfg.elevation, &mut cfg.azimuth] {
         let c = smc(a);
-        c.eso = Some(ce150_core::EsoConfig { bandwidth });
+        c.eso = Some(ce150_core::EsoConfig::constant(bandwidth));
         if let Some(act) = &mut c.actuator {
             act.filter_time_constant = tn;
         }

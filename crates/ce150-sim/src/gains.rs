@@ -125,7 +125,7 @@ mod tests {
         let LawConfig::DobSmc(c) = cfg.elevation.law else {
             unreachable!()
         };
-        assert_eq!(c.eso, Some(EsoConfig { bandwidth: 15.0 }));
+        assert_eq!(c.eso, Some(EsoConfig::constant(15.0)));
         let cfg = on(Preset::Robust, "filter_time_constant", 0.02).unwrap();
         let LawConfig::DobSmc(c) = cfg.elevation.law else {
             unreachable!()
