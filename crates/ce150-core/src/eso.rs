@@ -40,8 +40,7 @@ pub struct EsoConfig {
 /// change over one sample (rad/s², so that it needs no product): d̂⁻ = d̂ + Δd̂, Δd̂⁻ = Δd̂,
 /// and the fourth eigenvalue sits at e^(−ω_r·dt). Within the sample the position and velocity
 /// see the disturbance held (a model error of r·dt²/2 in v̂, below the encoder's quantum for
-/// any rate the rig can have). Without a rate its gain is zero and Δd̂ stays zero: the update
-/// is the three-state one to the bit.
+/// any rate the rig can have). Without a rate the update is the three-state one.
 ///
 /// ```
 /// use ce150_core::{Eso, EsoConfig};
@@ -63,6 +62,9 @@ pub struct Eso<S: Scalar> {
     g_v: S::Gain,
     g_d: S::Gain,
     g_r: S::Gain,
+    /// Whether the rate state runs (ω_r > 0): without it the three-state update skips its
+    /// product.
+    rate: bool,
 }
 
 impl EsoConfig {
@@ -152,6 +154,7 @@ impl<S: Scalar> Eso<S> {
             g_v: gain::<S>(g_v, field)?,
             g_d: gain::<S>(g_d, field)?,
             g_r: gain::<S>(g_r, "eso_rate_bandwidth")?,
+            rate: cfg.rate_bandwidth > 0.0,
         })
     }
 
@@ -186,8 +189,11 @@ impl<S: Scalar> Eso<S> {
         let innovation = q - q_pred;
         s.q = q_pred + innovation.scale(self.g_q);
         s.velocity = v_pred + innovation.scale(self.g_v);
-        s.disturbance = s.disturbance + s.disturbance_change + innovation.scale(self.g_d);
-        s.disturbance_change = s.disturbance_change + innovation.scale(self.g_r);
+        s.disturbance = s.disturbance + innovation.scale(self.g_d);
+        if self.rate {
+            s.disturbance = s.disturbance + s.disturbance_change;
+            s.disturbance_change = s.disturbance_change + innovation.scale(self.g_r);
+        }
         self.estimate(s)
     }
 
@@ -215,7 +221,8 @@ mod tests {
             }
             Controller::<f64>::new(&c, 1e-3).err()
         };
-        let eso = |bandwidth| move |d: &mut DobSmcConfig| d.eso = Some(EsoConfig::constant(bandwidth));
+        let eso =
+            |bandwidth| move |d: &mut DobSmcConfig| d.eso = Some(EsoConfig::constant(bandwidth));
         let filter = |tn| {
             move |d: &mut DobSmcConfig| {
                 if let Some(a) = &mut d.actuator {
@@ -328,7 +335,10 @@ mod tests {
                 t += dt;
                 eso.update(&mut s, q);
             }
-            (eso.estimate(&s).disturbance - 2.0 * t, s.disturbance_change / dt)
+            (
+                eso.estimate(&s).disturbance - 2.0 * t,
+                s.disturbance_change / dt,
+            )
         };
         let (lag_rate, rate) = run(EsoConfig {
             bandwidth: 20.0,
@@ -356,8 +366,14 @@ mod tests {
             .err()
         };
         assert_eq!(with(0.0), None);
-        assert_eq!(with(-1.0), Some(ConfigError::Negative("eso_rate_bandwidth")));
-        assert_eq!(with(f64::NAN), Some(ConfigError::NonFinite("eso_rate_bandwidth")));
+        assert_eq!(
+            with(-1.0),
+            Some(ConfigError::Negative("eso_rate_bandwidth"))
+        );
+        assert_eq!(
+            with(f64::NAN),
+            Some(ConfigError::NonFinite("eso_rate_bandwidth"))
+        );
         assert_eq!(
             with(600.0),
             Some(ConfigError::SampleTimeTooLong("eso_rate_bandwidth"))

@@ -2,9 +2,12 @@
 //! controller output is finite and the command inside ±1 MU, in f64, f32 and fixed point, for
 //! every preset; a non-finite measurement always sets the fault flag (in fixed point too: the
 //! f64 step checks before converting); after bad samples the controller recovers by itself;
-//! fixed-point arithmetic saturates instead of wrapping.
+//! fixed-point arithmetic saturates instead of wrapping. `robust` also runs with the ESO's
+//! rate state, which no preset has.
 
-use ce150_core::{Controller, ControllerConfig, I8F24, Params, Preset, Scalar};
+use ce150_core::{
+    Controller, ControllerConfig, DobSmcConfig, I8F24, LawConfig, Params, Preset, Scalar,
+};
 use proptest::prelude::*;
 
 /// A measurement or reference: mostly plausible, sometimes absurd.
@@ -20,16 +23,29 @@ fn sample() -> impl Strategy<Value = f64> {
     ]
 }
 
-fn preset() -> impl Strategy<Value = Preset> {
-    prop::sample::select(Preset::ALL.to_vec())
+/// A preset, and whether `robust` gets the ESO's rate state (3 rad/s on both axes).
+fn preset() -> impl Strategy<Value = (Preset, bool)> {
+    (prop::sample::select(Preset::ALL.to_vec()), any::<bool>())
+}
+
+fn config((p, rate): (Preset, bool)) -> ControllerConfig {
+    let mut cfg = ControllerConfig::preset(p, &Params::default());
+    for a in [&mut cfg.elevation, &mut cfg.azimuth] {
+        if let LawConfig::DobSmc(DobSmcConfig { eso: Some(e), .. }) = &mut a.law {
+            if rate {
+                e.rate_bandwidth = 3.0;
+            }
+        }
+    }
+    cfg
 }
 
 fn finite<S: Scalar>(x: S) -> bool {
     x.to_f64().is_finite()
 }
 
-fn check<S: Scalar>(p: Preset, samples: &[[f64; 4]]) -> Result<(), TestCaseError> {
-    let cfg = ControllerConfig::preset(p, &Params::default());
+fn check<S: Scalar>(p: (Preset, bool), samples: &[[f64; 4]]) -> Result<(), TestCaseError> {
+    let cfg = config(p);
     let ctl = Controller::<S>::new(&cfg, 1e-3).unwrap();
     let c = S::from_f64;
     let mut s = ctl.init([S::ZERO; 2], [c(0.56), c(0.03)]);

@@ -433,48 +433,111 @@ fn sweeps() {
         "| preset | SSE max ψ median / p95 / worst [°] | SSE max φ median / p95 / worst [°] | draws on a limit > 1 s |"
     );
     println!("| --- | --- | --- | --- |");
-    let sc = builtin("paper-sim");
     for preset in Preset::ALL {
-        let cfg = SweepConfig {
-            n: 200,
-            uncertainty: 0.3,
-            seed: 0,
-            preset: Some(preset),
-            threads: 0,
-        };
-        let done = std::sync::atomic::AtomicUsize::new(0);
-        let res = ce150_sim::sweep::sweep(&sc, &cfg, &done, None);
-        let mut cells = vec![format!("`{}`", preset.name())];
-        for axis in 0..2 {
-            let d = res.distribution(axis, |m| m.sse_max / DEG);
-            cells.push(format!(
-                "{} / {} / {}",
-                deg(d.median),
-                deg(d.p95),
-                deg(d.worst)
-            ));
-        }
-        let limited = res
-            .draws
-            .iter()
-            .filter(|d| {
-                d.outcome
-                    .as_ref()
-                    .map_or(true, |m| m.iter().any(|a| a.saturated_time > 1.0))
-            })
-            .count();
-        cells.push(format!("{limited}"));
-        println!("| {} |", cells.join(" | "));
+        let mut sc = builtin("paper-sim");
+        sc.preset = preset;
+        let (cells, limited) = sweep_cells(&sc);
+        println!(
+            "| `{}` | {} | {limited} |",
+            preset.name(),
+            cells.join(" | ")
+        );
     }
 }
 
-/// `robust` with its ESO bandwidth (rad/s) and low-pass T_n (s) on both axes replaced.
-fn robust_at(bandwidth: f64, tn: f64) -> ControllerConfig {
+/// The 200-draw sweep of `sc` with its own preset and gains: "median / p95 / worst" of the
+/// SSE max per axis (°), and the draws with a command on its limit for more than 1 s (or
+/// failed).
+fn sweep_cells(sc: &Scenario) -> ([String; 2], usize) {
+    let cfg = SweepConfig {
+        n: 200,
+        uncertainty: 0.3,
+        seed: 0,
+        preset: None,
+        threads: 0,
+    };
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let res = ce150_sim::sweep::sweep(sc, &cfg, &done, None);
+    let cells = [0, 1].map(|axis| {
+        let d = res.distribution(axis, |m| m.sse_max / DEG);
+        format!("{} / {} / {}", deg(d.median), deg(d.p95), deg(d.worst))
+    });
+    let limited = res
+        .draws
+        .iter()
+        .filter(|d| {
+            d.outcome
+                .as_ref()
+                .map_or(true, |m| m.iter().any(|a| a.saturated_time > 1.0))
+        })
+        .count();
+    (cells, limited)
+}
+
+/// `robust` with the ESO's rate state at a few bandwidths (rad/s, both axes; `robust`'s own
+/// ω_o, or the one given, nothing else changed): what it gains on `paper-sim` and what it
+/// costs on `rig` and in the sweep.
+fn rate() {
+    println!("\n### The ESO's rate state on `robust`\n");
+    println!(
+        "| ω_o, ω_r [rad/s] | `paper-sim` SSE max ψ / φ [°] | `rig` chatter ψ / φ [MU] | `rig` SSE max ψ / φ [°] | sweep SSE max ψ median / p95 / worst [°] | sweep SSE max φ median / p95 / worst [°] | draws on a limit > 1 s |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- |");
+    let own = [0.0, 0.3, 0.7, 1.5, 3.0].map(|r| (None, r));
+    let front = [(10.0, 8.0), (12.0, 4.0), (14.0, 12.0)].map(|(o, r)| (Some(o), r));
+    for (bandwidth, rate) in own.into_iter().chain(front) {
+        let cfg = robust_at_rate(bandwidth, rate);
+        let pair = |m: &Option<[AxisMetrics; 2]>, f: fn(&AxisMetrics) -> String| match m {
+            Some(m) => format!("{} / {}", f(&m[0]), f(&m[1])),
+            None => "rejected".into(),
+        };
+        let ps = run(&builtin("paper-sim"), &cfg);
+        let rig = run(&builtin("rig"), &cfg);
+        let mut sc = builtin("paper-sim");
+        sc.preset = Preset::Robust;
+        for g in &mut sc.gains {
+            g.eso_rate_bandwidth = Some(rate);
+            g.eso_bandwidth = bandwidth;
+        }
+        let (cells, limited) = sweep_cells(&sc);
+        let label = match bandwidth {
+            Some(o) => format!("{o}, {rate}"),
+            None => format!("`robust`'s, {rate}"),
+        };
+        println!(
+            "| {label} | {} | {} | {} | {} | {limited} |",
+            pair(&ps, |m| deg(m.sse_max / DEG)),
+            pair(&rig, |m| format!("{:.4}", m.chatter_rms)),
+            pair(&rig, |m| deg(m.sse_max / DEG)),
+            cells.join(" | ")
+        );
+    }
+}
+
+/// `robust` with the ESO's rate bandwidth and, when given, its bandwidth (rad/s) on both axes
+/// set, nothing else changed.
+fn robust_at_rate(bandwidth: Option<f64>, rate_bandwidth: f64) -> ControllerConfig {
+    let mut cfg = ControllerConfig::preset(Preset::Robust, &Params::default());
+    for a in [&mut cfg.elevation, &mut cfg.azimuth] {
+        if let Some(e) = &mut smc(a).eso {
+            e.rate_bandwidth = rate_bandwidth;
+            e.bandwidth = bandwidth.unwrap_or(e.bandwidth);
+        }
+    }
+    cfg
+}
+
+/// `robust` with its ESO bandwidth and rate bandwidth (rad/s, 0: no rate state) and, when
+/// given, its low-pass T_n (s) on both axes replaced.
+fn robust_at(bandwidth: f64, rate_bandwidth: f64, tn: Option<f64>) -> ControllerConfig {
     let mut cfg = ControllerConfig::preset(Preset::Robust, &Params::default());
     for a in [&mut cfg.elevation, &mut cfg.azimuth] {
         let c = smc(a);
-        c.eso = Some(ce150_core::EsoConfig::constant(bandwidth));
-        if let Some(act) = &mut c.actuator {
+        c.eso = Some(ce150_core::EsoConfig {
+            bandwidth,
+            rate_bandwidth,
+        });
+        if let (Some(act), Some(tn)) = (&mut c.actuator, tn) {
             act.filter_time_constant = tn;
         }
     }
@@ -482,13 +545,19 @@ fn robust_at(bandwidth: f64, tn: f64) -> ControllerConfig {
 }
 
 /// (label, `paper-sim` SSE max of the worse axis °, `rig` chatter of the worse axis MU, `rig`
-/// TV of the worse axis MU) of `robust` over a grid of its two noise parameters, and of the
-/// other presets.
+/// TV of the worse axis MU) of `robust` over a grid of its two noise parameters, of `robust`
+/// with the ESO's rate state over a grid of its two bandwidths (its own T_n), and of the other
+/// presets.
 fn pareto_points() -> Vec<(String, f64, f64, f64)> {
     let mut configs: Vec<(String, ControllerConfig)> = Vec::new();
     for bw in [8.0, 12.0, 16.0, 21.0, 28.0] {
         for tn in [0.0, 0.006, 0.012, 0.02, 0.03] {
-            configs.push((format!("ω_o {bw}, T_n {tn}"), robust_at(bw, tn)));
+            configs.push((format!("ω_o {bw}, T_n {tn}"), robust_at(bw, 0.0, Some(tn))));
+        }
+    }
+    for bw in [10.0, 12.0, 14.0, 16.0, 20.0] {
+        for rate in [4.0, 8.0, 12.0] {
+            configs.push((format!("ω_o {bw}, ω_r {rate}"), robust_at(bw, rate, None)));
         }
     }
     for preset in [Preset::ActuatorAware, Preset::Robust, Preset::Pid] {
@@ -522,9 +591,10 @@ fn dominated(p: &(String, f64, f64, f64), all: &[(String, f64, f64, f64)]) -> bo
 fn pareto_table() {
     println!("\n### Steady-state error against chatter\n");
     println!(
-        "`robust` with its ESO bandwidth ω_o (rad/s) and low-pass T_n (s) varied on both axes, \
-         and three presets; the worse axis of each. `*`: on the Pareto front. Targets: SSE max \
-         ≤ 1° on `paper-sim`, chatter ≤ 0.02 MU and TV ≤ 1 000 MU on `rig`.\n"
+        "`robust` with its ESO bandwidth ω_o (rad/s) and low-pass T_n (s) varied on both axes; \
+         with the ESO's rate state (ω_r, rad/s; `robust`'s own T_n); and three presets; the \
+         worse axis of each. `*`: on the Pareto front. Targets: SSE max ≤ 1° on `paper-sim`, \
+         chatter ≤ 0.02 MU and TV ≤ 1 000 MU on `rig`.\n"
     );
     println!(
         "| configuration | `paper-sim` SSE max [°] | `rig` chatter [MU] | `rig` TV [MU] | front |"
@@ -595,8 +665,11 @@ fn pareto_svg() {
     for p in &pts {
         let front = !dominated(p, &pts);
         let preset = !p.0.starts_with('ω');
+        let rate = p.0.contains("ω_r");
         let colour = if preset {
             "#c03030"
+        } else if front && rate {
+            "#208040"
         } else if front {
             "#2050c0"
         } else {
@@ -638,6 +711,9 @@ fn main() {
     }
     if want("sweeps") {
         sweeps();
+    }
+    if want("rate") {
+        rate();
     }
     // Not part of the default output: an SVG for docs/figures/pareto.svg.
     if what.iter().any(|w| w == "pareto-svg") {
