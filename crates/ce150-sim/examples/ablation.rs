@@ -680,7 +680,8 @@ fn pareto_svg() {
             x(p.2),
             y(p.1)
         );
-        if preset || front {
+        // The rate points crowd one corner: the legend names them, the table gives each.
+        if preset || (front && !rate) {
             out += &format!(
                 "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"{colour}\">{}</text>\n",
                 x(p.2) + 6.0,
@@ -688,6 +689,24 @@ fn pareto_svg() {
                 p.0
             );
         }
+    }
+    for (i, (colour, what)) in [
+        ("#2050c0", "on the front, three-state ESO (ω_o, T_n)"),
+        ("#208040", "on the front, with the rate state (ω_o, ω_r)"),
+        ("#909090", "off the front"),
+        ("#c03030", "presets"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let y0 = 160.0 + 16.0 * i as f64;
+        out += &format!(
+            "<circle cx=\"{}\" cy=\"{}\" r=\"4\" fill=\"{colour}\"/>\n<text x=\"{}\" y=\"{}\">{what}</text>\n",
+            w - m - 250.0,
+            y0 - 4.0,
+            w - m - 240.0,
+            y0
+        );
     }
     out += "</svg>\n";
     print!("{out}");
