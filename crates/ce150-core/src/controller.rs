@@ -330,9 +330,15 @@ impl Fnv {
                     self.f(x);
                 }
                 match &c.eso {
-                    Some(e) => {
+                    // Without the rate state the words of before, so every tag stays.
+                    Some(e) if e.rate_bandwidth == 0.0 => {
                         self.word(1);
                         self.f(e.bandwidth);
+                    }
+                    Some(e) => {
+                        self.word(2);
+                        self.f(e.bandwidth);
+                        self.f(e.rate_bandwidth);
                     }
                     None => self.word(0),
                 }
@@ -704,6 +710,8 @@ fn bridge_slow<S: Scalar>(
         m.bridged = m.bridged.saturating_add(1);
         m.gate_step = m.gate_step + sc.gate_acceleration;
         m.gate = if m.bridged >= sc.open_after {
+            // The model is no longer trusted: the ESO's disturbance stops ramping and holds.
+            st.observer.disturbance_change = S::ZERO;
             sc.open
         } else {
             m.gate + m.gate_step + sc.gate_tolerance

@@ -6,9 +6,10 @@
 //! bandwidth, so quantisation and noise reach the command attenuated.
 //!
 //! With `rate_bandwidth` set the disturbance is modelled as a ramp (a fourth state, its rate):
-//! the generalised-PI observer. A constant-disturbance model leaves an error growing as ω/ω_o
-//! on a disturbance of frequency ω; the ramp model's grows as (ω/ω_o)², so a slow gust is
-//! followed at a bandwidth low enough to keep the encoder's quantum out of the command.
+//! the generalised-PI observer. On a disturbance of low frequency ω a constant model's estimate
+//! is off by about 3ω/ω_o of it, the ramp model's (poles (s + ω_o)³(s + ω_r)) by about
+//! 3ω²(ω_o + ω_r)/(ω_o²ω_r), so a slow gust is followed at a bandwidth low enough to keep the
+//! encoder's quantum out of the command (when ω_r is not far below the gust's frequency).
 
 use nalgebra::{Matrix3, Matrix4, RowVector3, RowVector4, Vector3, Vector4};
 
@@ -39,8 +40,9 @@ pub struct EsoConfig {
 /// With a rate (`rate_bandwidth` > 0) the state has a fourth entry, Δd̂, the disturbance's
 /// change over one sample (rad/s², so that it needs no product): d̂⁻ = d̂ + Δd̂, Δd̂⁻ = Δd̂,
 /// and the fourth eigenvalue sits at e^(−ω_r·dt). Within the sample the position and velocity
-/// see the disturbance held (a model error of r·dt²/2 in v̂, below the encoder's quantum for
-/// any rate the rig can have). Without a rate the update is the three-state one.
+/// see the disturbance held (a model error per sample of r·dt²/2 in v̂ and r·dt³/6 in q̂:
+/// at r = 10 rad/s³ and 1 kHz, 5·10⁻⁶ rad/s and 2·10⁻⁹ rad). Without a rate the update is the
+/// three-state one.
 ///
 /// ```
 /// use ce150_core::{Eso, EsoConfig};
@@ -146,7 +148,16 @@ impl<S: Scalar> Eso<S> {
     pub fn new(cfg: &EsoConfig, dt: f64) -> Result<Self, ConfigError> {
         cfg.validate(dt)?;
         let [g_q, g_v, g_d, g_r] = cfg.gains(dt);
-        let field = "eso_bandwidth";
+        // The rate's pole moves all four gains: where the three-state observer's would fit
+        // `S`, a gain that does not is the rate's doing.
+        let fits = |g: [f64; 3]| g.iter().all(|&g| gain::<S>(g, "").is_ok());
+        let field = if cfg.rate_bandwidth > 0.0
+            && fits(EsoConfig::constant(cfg.bandwidth).gains_constant(dt))
+        {
+            "eso_rate_bandwidth"
+        } else {
+            "eso_bandwidth"
+        };
         Ok(Self {
             dt: gain::<S>(dt, "dt")?,
             half_dt2: gain::<S>(0.5 * dt * dt, "dt")?,
@@ -311,6 +322,25 @@ mod tests {
         let m = f - Matrix4::identity() * libm::exp(-20.0 * dt);
         let r = m * m * m * (f - Matrix4::identity() * libm::exp(-5.0 * dt));
         assert!(r.norm() < 1e-12, "{r}");
+        // (F − pI)³(F − p_r I) = 0 does not fix which root is triple: the trace does.
+        let trace = 3.0 * libm::exp(-20.0 * dt) + libm::exp(-5.0 * dt);
+        assert!((f.trace() - trace).abs() < 1e-12, "{}", f.trace());
+        // The update is that design: an initial estimation error of a plant at rest
+        // (q = v = d = 0, a = 0, so the model is exact) evolves as e⁺ = F e.
+        let eso = Eso::<f64>::new(&cfg, dt).unwrap();
+        let mut s = eso.state_at(0.0, 0.0);
+        (s.q, s.velocity, s.disturbance, s.disturbance_change) = (1e-3, 0.1, 0.5, 0.01);
+        let mut e = Vector4::new(1e-3, 0.1, 0.5, 0.01);
+        for _ in 0..50 {
+            eso.apply(&mut s, 0.0);
+            eso.update(&mut s, 0.0);
+            e = f * e;
+            let got = Vector4::new(s.q, s.velocity, s.disturbance, s.disturbance_change);
+            assert!(
+                (got - e).norm() <= 1e-12 * (1.0 + e.norm()),
+                "{got} against {e}"
+            );
+        }
         // The rate is corrected the way d̂ is: a position above the prediction is less
         // disturbance (q̈ = a − d).
         assert!(g[3] < 0.0 && g[2] < 0.0);
@@ -377,6 +407,28 @@ mod tests {
         assert_eq!(
             with(600.0),
             Some(ConfigError::SampleTimeTooLong("eso_rate_bandwidth"))
+        );
+        // In I8F24 a gain past its range is the rate's doing where the three-state observer
+        // of the same bandwidth fits (its d̂ gain at 150 rad/s is −2 703, with the rate at
+        // 300 rad/s −16 738, past 2¹⁴), and the bandwidth's where that does not fit either.
+        let fixed = |bandwidth, rate_bandwidth| {
+            Eso::<crate::I8F24>::new(
+                &EsoConfig {
+                    bandwidth,
+                    rate_bandwidth,
+                },
+                1e-3,
+            )
+            .err()
+        };
+        assert_eq!(fixed(150.0, 0.0), None);
+        assert_eq!(
+            fixed(150.0, 300.0),
+            Some(ConfigError::Unrepresentable("eso_rate_bandwidth"))
+        );
+        assert_eq!(
+            fixed(450.0, 0.0),
+            Some(ConfigError::Unrepresentable("eso_bandwidth"))
         );
     }
 }

@@ -208,6 +208,7 @@ mod tests {
                     "l1" if c.eso.is_none() => Some(c.observer.l1),
                     "l2" if c.eso.is_none() => Some(c.observer.l2),
                     "eso_bandwidth" => Some(c.eso.map_or(f64::NAN, |e| e.bandwidth)),
+                    "eso_rate_bandwidth" => c.eso.map(|e| e.rate_bandwidth),
                     "compensator_time_constant" => c.actuator.map(|m| m.compensator_time_constant),
                     "filter_time_constant" => c.actuator.map(|m| m.filter_time_constant),
                     _ => None,
@@ -235,7 +236,11 @@ mod tests {
                     // Nothing else moved.
                     for other in GAINS.iter().filter(|o| o.name != g.name) {
                         let (was, is) = (read(&base, other.name), read(&a, other.name));
-                        if other.name != "l1" && other.name != "l2" || g.name != "eso_bandwidth" {
+                        // Setting the ESO's bandwidth gives an axis an ESO: the paper's
+                        // observer's gains go, the rate's (zero) comes.
+                        let comes_or_goes =
+                            matches!(other.name, "l1" | "l2" | "eso_rate_bandwidth");
+                        if !comes_or_goes || g.name != "eso_bandwidth" {
                             assert_eq!(
                                 was.map(f64::to_bits),
                                 is.map(f64::to_bits),

@@ -11,7 +11,8 @@
 mod common;
 
 use ce150_core::{
-    ClosedLoop, Controller, ControllerConfig, DEG, FaultMode, I8F24, Params, Plant, Preset, Scalar,
+    ClosedLoop, Controller, ControllerConfig, DEG, FaultMode, I8F24, LawConfig, Params, Plant,
+    Preset, Scalar,
 };
 
 const DT: f64 = 1e-3;
@@ -332,6 +333,71 @@ fn a_good_sample_in_fifty_does_not_defeat_the_cut() {
         );
         assert!(r.cut > 1500, "{}: cut {} samples", p.name(), r.cut);
     }
+}
+
+/// A second of NaN on both axes (the commands cut, the rig left to fall) and then good samples
+/// again, `robust` with and without the ESO's rate state: both settle within 0.5° of the
+/// reference by the end (20 s), the rate state's run with no more samples at full scale than
+/// twice the three-state one's (573 against 402). And the rate is held at zero once the bridge
+/// has run past the gate's opening, so the disturbance estimate does not ramp on over a fault.
+#[test]
+fn a_long_fault_does_not_ramp_the_rate_state() {
+    let with_rate = |c: &mut ControllerConfig, rate: f64| {
+        for a in [&mut c.elevation, &mut c.azimuth] {
+            if let LawConfig::DobSmc(d) = &mut a.law
+                && let Some(e) = &mut d.eso
+            {
+                e.rate_bandwidth = rate;
+            }
+        }
+    };
+    let long = |rate: f64| {
+        run_configured::<f64>(
+            Preset::Robust,
+            N,
+            |c| with_rate(c, rate),
+            nan_at(|k| (1000..2000).contains(&k)),
+        )
+    };
+    let err = |r: &Run| {
+        let q = r.q.last().unwrap();
+        (0..2)
+            .map(|i| (q[i] - TARGET[i]).abs() / DEG)
+            .fold(0.0, f64::max)
+    };
+    let full_scale = |r: &Run| r.u.iter().flatten().filter(|u| full(**u)).count();
+    let (without, with) = (long(0.0), long(3.0));
+    if report() {
+        eprintln!(
+            "robust, 1 s of NaN: final error {:.4}° / with the rate state {:.4}°; full scale {} / {}; cut {} / {}",
+            err(&without),
+            err(&with),
+            full_scale(&without),
+            full_scale(&with),
+            without.cut,
+            with.cut
+        );
+    }
+    assert!(without.cut > 900 && with.cut > 900);
+    assert!(err(&without) <= 0.5 && err(&with) <= 0.5);
+    assert!(full_scale(&with) <= 2 * full_scale(&without).max(1));
+
+    // The hold itself: a learned rate of 0.01 rad/s² a sample (10 rad/s³) and two seconds of
+    // NaN. Held, the rate ends near zero (< 10⁻³: each bridged sample past the gate's opening
+    // zeroes it, and the update then adds its correction of that sample's innovation, the
+    // prediction clamped at the range's end); ramping on, it ends at −0.18 rad/s² a sample.
+    let p = Params::default();
+    let mut cfg = ControllerConfig::preset(Preset::Robust, &p);
+    with_rate(&mut cfg, 3.0);
+    let ctl = Controller::<f64>::new(&cfg, DT).unwrap();
+    let trim = p.trim(0.0);
+    let mut s = ctl.init([0.0, 0.0], [trim.0, trim.1]);
+    s.axes[0].observer.disturbance_change = 0.01;
+    for _ in 0..2000 {
+        ctl.step_f64(&mut s, [f64::NAN; 2], [0.0, 0.0]);
+    }
+    let o = s.axes[0].observer;
+    assert!(o.disturbance_change.abs() < 1e-3, "{o:?}");
 }
 
 /// A finite glitch inside the range, +45° on ψ or +90° on φ for one sample: rejected as a

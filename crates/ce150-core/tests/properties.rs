@@ -31,10 +31,10 @@ fn preset() -> impl Strategy<Value = (Preset, bool)> {
 fn config((p, rate): (Preset, bool)) -> ControllerConfig {
     let mut cfg = ControllerConfig::preset(p, &Params::default());
     for a in [&mut cfg.elevation, &mut cfg.azimuth] {
-        if let LawConfig::DobSmc(DobSmcConfig { eso: Some(e), .. }) = &mut a.law {
-            if rate {
-                e.rate_bandwidth = 3.0;
-            }
+        if let LawConfig::DobSmc(DobSmcConfig { eso: Some(e), .. }) = &mut a.law
+            && rate
+        {
+            e.rate_bandwidth = 3.0;
         }
     }
     cfg

@@ -20,14 +20,15 @@ use crate::status::{
 /// the library is built for (the opaque types in the header have it already).
 pub const CE150_ALIGN: usize = 8;
 
-/// The block layout's version (`0xC`, the high nibble) and the [`Kind`] (the low nibble) make a
+/// The block layout's version (`0xD`, the high nibble; `0xC` before the ESO's rate state
+/// grew the state) and the [`Kind`] (the low nibble) make a
 /// byte `v`; a block's magic word is `v` in bytes 1 and 3 (`0xv00v00`): blocks of another
 /// layout or kind read as uninitialised, with one comparison. The pattern is one of the Thumb-2
 /// immediates, so the step compares with it without making a 32-bit constant (two instructions
 /// for each of the two words on a Cortex-M4F). A state block's magic word is its controller's
 /// rotated left by a byte (`0x00v00v`, [`magic_of`]), so that a step checks both blocks' magic
 /// words with one comparison with zero ([`pair`]).
-const VERSION: u32 = 0xC0;
+const VERSION: u32 = 0xD0;
 
 /// The byte by which a state's magic word is its controller's rotated.
 const STATE_ROTATION: u32 = 8;
@@ -100,7 +101,7 @@ pub(crate) unsafe fn init<O, T>(
 }
 
 /// The magic word of a block of `kind`: `0xv00v00` with `v` = [`VERSION`] | kind, except for a
-/// state, whose word is its controller's rotated left by [`STATE_ROTATION`] bits (`0x00C200C2`
+/// state, whose word is its controller's rotated left by [`STATE_ROTATION`] bits (`0x00D200D2`
 /// for a `float` one). No word rotated right by that is another kind's: every other word has
 /// its low byte zero, and a state's rotated back names its own controller.
 #[inline(always)]
@@ -218,11 +219,11 @@ mod tests {
             }
             assert_eq!(passed, 1);
         }
-        assert_eq!(magic_of(Kind::StateF32), 0x00C2_00C2);
+        assert_eq!(magic_of(Kind::StateF32), 0x00D2_00D2);
         for (controller, state) in flavours {
             assert_eq!(
                 magic_of(controller),
-                0xC000_C000 | ((controller as u32) * 0x0100_0100)
+                0xD000_D000 | ((controller as u32) * 0x0100_0100)
             );
             assert_eq!(magic_of(state), magic_of(controller).rotate_left(8));
         }

@@ -34,6 +34,9 @@ pub const NO_MOTOR_LAW: &str = "DOB-SMC (no motor model)";
 /// The law a DOB-SMC axis with an extended-state observer (`robust`) is named by when a gain of
 /// the paper's observer it does not run is set on it.
 pub const ESO_LAW: &str = "DOB-SMC (extended-state observer)";
+/// The law a DOB-SMC axis without an extended-state observer is named by when a gain of the
+/// ESO's rate state is set on it.
+pub const NO_ESO_LAW: &str = "DOB-SMC (no extended-state observer)";
 
 /// The gains' names, comma-separated (for messages).
 pub fn names() -> String {
@@ -86,6 +89,7 @@ impl Gains {
                     LawConfig::DobSmc(DobSmcConfig { eso: Some(_), .. }) if gain.law == DOB_SMC => {
                         ESO_LAW
                     }
+                    LawConfig::DobSmc(_) if gain.name == "eso_rate_bandwidth" => NO_ESO_LAW,
                     LawConfig::DobSmc(_) if gain.law == DOB_SMC => NO_MOTOR_LAW,
                     _ => law,
                 };
@@ -148,6 +152,15 @@ mod tests {
             err(Preset::Pid, "eso_bandwidth"),
             "`eso_bandwidth` is not a gain of the PID law"
         );
+        assert_eq!(
+            err(Preset::ActuatorAware, "eso_rate_bandwidth"),
+            "`eso_rate_bandwidth` is not a gain of the DOB-SMC (no extended-state observer) law"
+        );
+        let cfg = on(Preset::Robust, "eso_rate_bandwidth", 3.0).unwrap();
+        let LawConfig::DobSmc(c) = cfg.azimuth.law else {
+            unreachable!()
+        };
+        assert_eq!(c.eso.map(|e| e.rate_bandwidth), Some(3.0));
     }
 
     /// Each gain is set by its name and lands in the field scenario files and logs call by
