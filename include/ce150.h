@@ -600,8 +600,9 @@ ce150_status ce150_config_set_param(ce150_config *cfg,
 
 /**
  * Overrides gain `name` of axis `axis` (`CE150_ELEVATION` or `CE150_AZIMUTH`): `"k"` (rad/s²),
- * `"k1"` (1/s), `"alpha"`, `"boundary_layer"` (rad/s), `"l1"` (1/s²), `"l2"` (1/s) for
- * DOB-SMC; `"kp"` (MU/rad), `"ki"` (MU/(rad·s)), `"kd"` (MU·s/rad) for PID;
+ * `"k1"` (1/s), `"alpha"`, `"boundary_layer"` (rad/s), `"l1"` (1/s²), `"l2"` (1/s),
+ * `"eso_bandwidth"`, `"eso_rate_bandwidth"` (rad/s), `"compensator_time_constant"`,
+ * `"filter_time_constant"` (s) for DOB-SMC; `"kp"` (MU/rad), `"ki"` (MU/(rad·s)), `"kd"` (MU·s/rad) for PID;
  * `"reference_bandwidth"` (rad/s) for every law. Range checks are the core constructors', when
  * a controller is built; a gain the preset's law lacks is refused then too.
  *

@@ -157,7 +157,7 @@ mod tests {
             "`eso_rate_bandwidth` is not a gain of the DOB-SMC (no extended-state observer) law"
         );
         let cfg = on(Preset::Robust, "eso_rate_bandwidth", 3.0).unwrap();
-        let LawConfig::DobSmc(c) = cfg.azimuth.law else {
+        let LawConfig::DobSmc(c) = cfg.elevation.law else {
             unreachable!()
         };
         assert_eq!(c.eso.map(|e| e.rate_bandwidth), Some(3.0));
