@@ -11,8 +11,8 @@
 mod common;
 
 use ce150_core::{
-    ClosedLoop, Controller, ControllerConfig, DEG, FaultMode, I8F24, LawConfig, Params, Plant,
-    Preset, Scalar,
+    ClosedLoop, Controller, ControllerConfig, DEG, DobSmcConfig, FaultMode, I8F24, LawConfig,
+    Params, Plant, Preset, Scalar,
 };
 
 const DT: f64 = 1e-3;
@@ -344,9 +344,8 @@ fn a_good_sample_in_fifty_does_not_defeat_the_cut() {
 fn a_long_fault_does_not_ramp_the_rate_state() {
     let with_rate = |c: &mut ControllerConfig, rate: f64| {
         for a in [&mut c.elevation, &mut c.azimuth] {
-            if let LawConfig::DobSmc(d) = &mut a.law
-                && let Some(e) = &mut d.eso
-            {
+            // No let-chain: the core's MSRV (1.85) has none.
+            if let LawConfig::DobSmc(DobSmcConfig { eso: Some(e), .. }) = &mut a.law {
                 e.rate_bandwidth = rate;
             }
         }

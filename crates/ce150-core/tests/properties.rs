@@ -31,9 +31,8 @@ fn preset() -> impl Strategy<Value = (Preset, bool)> {
 fn config((p, rate): (Preset, bool)) -> ControllerConfig {
     let mut cfg = ControllerConfig::preset(p, &Params::default());
     for a in [&mut cfg.elevation, &mut cfg.azimuth] {
-        if let LawConfig::DobSmc(DobSmcConfig { eso: Some(e), .. }) = &mut a.law
-            && rate
-        {
+        // No let-chain: the core's MSRV (1.85) has none.
+        if let (LawConfig::DobSmc(DobSmcConfig { eso: Some(e), .. }), true) = (&mut a.law, rate) {
             e.rate_bandwidth = 3.0;
         }
     }
