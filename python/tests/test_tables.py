@@ -49,7 +49,9 @@ def test_every_gain_of_the_table_is_accepted_by_its_law_and_rejected_by_the_othe
     assert ce150.GAIN_NAMES == [g[0] for g in _native.GAINS]
     for name, _unit, law, _description in _native.GAINS:
         value = {"alpha": 0.75, "boundary_layer": 0.5}.get(name, 1.0)
-        smc, pid = "actuator-aware", "pid"
+        # The ESO's rate is a gain only of an axis that runs the ESO.
+        smc = "robust" if name == "eso_rate_bandwidth" else "actuator-aware"
+        pid = "pid"
         for preset, has in [(smc, law in (None, "DOB-SMC")), (pid, law in (None, "PID"))]:
             for key in [name, f"elevation_{name}", f"azimuth_{name}"]:
                 if has:
