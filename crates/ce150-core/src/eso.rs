@@ -310,6 +310,8 @@ mod tests {
             rate_bandwidth: 5.0,
         };
         let g = cfg.gains(dt);
+        // The model written out again from the update's equations, not taken from the design:
+        // the e⁺ = F e check below then ties the update to it independently.
         #[rustfmt::skip]
         let a = Matrix4::new(
             1.0, dt, -0.5 * dt * dt, 0.0,

@@ -593,6 +593,21 @@ fn a_foreign_state_is_refused() {
     assert_eq!(out.mode, FaultMode::ForeignState);
     assert!(out.fault && out.u == [0.0, 0.0]);
     assert_eq!(s, before);
+    // The ESO's rate state is part of the configuration a state belongs to.
+    let mut cfg = ControllerConfig::preset(Preset::Robust, &p);
+    let plain = Controller::<f64>::new(&cfg, DT).unwrap();
+    for a in [&mut cfg.elevation, &mut cfg.azimuth] {
+        if let LawConfig::DobSmc(DobSmcConfig { eso: Some(e), .. }) = &mut a.law {
+            e.rate_bandwidth = 3.0;
+        }
+    }
+    let with_rate = Controller::<f64>::new(&cfg, DT).unwrap();
+    assert_ne!(plain.tag(), with_rate.tag());
+    let mut s = with_rate.init([0.0, 0.0], [0.56, 0.03]);
+    assert_eq!(
+        plain.step(&mut s, [0.0, 0.0], [0.0, 0.0]).mode,
+        FaultMode::ForeignState
+    );
 }
 
 /// The closed loop with the controller at sample time `dt` (the plant integrated at 1 ms

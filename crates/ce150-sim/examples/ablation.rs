@@ -486,7 +486,7 @@ fn rate() {
     let own = [0.0, 0.3, 0.7, 1.5, 3.0].map(|r| (None, r));
     let front = [(10.0, 8.0), (12.0, 4.0), (14.0, 12.0)].map(|(o, r)| (Some(o), r));
     for (bandwidth, rate) in own.into_iter().chain(front) {
-        let cfg = robust_at_rate(bandwidth, rate);
+        let cfg = robust_at(bandwidth, rate, None);
         let pair = |m: &Option<[AxisMetrics; 2]>, f: fn(&AxisMetrics) -> String| match m {
             Some(m) => format!("{} / {}", f(&m[0]), f(&m[1])),
             None => "rejected".into(),
@@ -514,29 +514,16 @@ fn rate() {
     }
 }
 
-/// `robust` with the ESO's rate bandwidth and, when given, its bandwidth (rad/s) on both axes
-/// set, nothing else changed.
-fn robust_at_rate(bandwidth: Option<f64>, rate_bandwidth: f64) -> ControllerConfig {
-    let mut cfg = ControllerConfig::preset(Preset::Robust, &Params::default());
-    for a in [&mut cfg.elevation, &mut cfg.azimuth] {
-        if let Some(e) = &mut smc(a).eso {
-            e.rate_bandwidth = rate_bandwidth;
-            e.bandwidth = bandwidth.unwrap_or(e.bandwidth);
-        }
-    }
-    cfg
-}
-
-/// `robust` with its ESO bandwidth and rate bandwidth (rad/s, 0: no rate state) and, when
-/// given, its low-pass T_n (s) on both axes replaced.
-fn robust_at(bandwidth: f64, rate_bandwidth: f64, tn: Option<f64>) -> ControllerConfig {
+/// `robust` with its ESO's rate bandwidth (rad/s, 0: no rate state) and, when given, its ESO
+/// bandwidth (rad/s) and low-pass T_n (s) on both axes replaced; `robust`'s own where not.
+fn robust_at(bandwidth: Option<f64>, rate_bandwidth: f64, tn: Option<f64>) -> ControllerConfig {
     let mut cfg = ControllerConfig::preset(Preset::Robust, &Params::default());
     for a in [&mut cfg.elevation, &mut cfg.azimuth] {
         let c = smc(a);
-        c.eso = Some(ce150_core::EsoConfig {
-            bandwidth,
-            rate_bandwidth,
-        });
+        if let Some(e) = &mut c.eso {
+            e.rate_bandwidth = rate_bandwidth;
+            e.bandwidth = bandwidth.unwrap_or(e.bandwidth);
+        }
         if let (Some(act), Some(tn)) = (&mut c.actuator, tn) {
             act.filter_time_constant = tn;
         }
@@ -552,12 +539,18 @@ fn pareto_points() -> Vec<(String, f64, f64, f64)> {
     let mut configs: Vec<(String, ControllerConfig)> = Vec::new();
     for bw in [8.0, 12.0, 16.0, 21.0, 28.0] {
         for tn in [0.0, 0.006, 0.012, 0.02, 0.03] {
-            configs.push((format!("ω_o {bw}, T_n {tn}"), robust_at(bw, 0.0, Some(tn))));
+            configs.push((
+                format!("ω_o {bw}, T_n {tn}"),
+                robust_at(Some(bw), 0.0, Some(tn)),
+            ));
         }
     }
     for bw in [10.0, 12.0, 14.0, 16.0, 20.0] {
         for rate in [4.0, 8.0, 12.0] {
-            configs.push((format!("ω_o {bw}, ω_r {rate}"), robust_at(bw, rate, None)));
+            configs.push((
+                format!("ω_o {bw}, ω_r {rate}"),
+                robust_at(Some(bw), rate, None),
+            ));
         }
     }
     for preset in [Preset::ActuatorAware, Preset::Robust, Preset::Pid] {
